@@ -1,0 +1,84 @@
+# vpflip: `make demo` runs the main job, `make test` runs every test.
+# Both install what is missing first: Debian packages, a .venv, the package.
+SHELL := /bin/bash
+.DEFAULT_GOAL := help
+
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+PIP := $(PY) -m pip
+APT_PACKAGES := libeigen3-dev libsundials-dev libgtest-dev libbenchmark-dev
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+BUILD := build
+CPP_BUILD := $(BUILD)/cpp
+INSTALL_PREFIX := $(BUILD)/install
+CONSUMER_BUILD := $(BUILD)/consumer
+export OPENBLAS_NUM_THREADS ?= 1
+
+.PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench clean
+
+help:
+	@echo "make demo   - set up everything, then run the main job"
+	@echo "make test   - set up everything, then run every test (C++ and Python)"
+	@echo "make bench  - build and run the benchmarks"
+
+# Debian packages, installed only when one is missing.
+deps:
+	@missing=""; for p in $(APT_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing:$$missing"; \
+	  $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y --no-install-recommends $$missing; \
+	fi
+
+$(VENV)/.ready: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) install -q --upgrade pip
+	$(PIP) install -q "scikit-build-core>=0.10" "pybind11>=3.0" cmake ninja \
+	  numpy scipy sympy matplotlib pytest
+	touch $@
+
+venv: $(VENV)/.ready
+
+# Non-editable install with a persistent build folder of its own (incremental rebuilds).
+# flock serialises concurrent installs from parallel shells.
+install: deps venv
+	@mkdir -p $(BUILD)
+	flock $(BUILD)/.install.lock $(PIP) install -q --no-build-isolation --no-deps \
+	  -Cbuild-dir=$(BUILD)/wheel .
+
+cpp: deps
+	cmake -S . -B $(CPP_BUILD) -G Ninja -DVPFLIP_BUILD_TESTS=ON -DCMAKE_BUILD_TYPE=Release
+	cmake --build $(CPP_BUILD) -j $(JOBS)
+
+cpp-test: cpp
+	cd $(CPP_BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# Install the core into a fresh prefix and build the separate consumer project against it.
+consumer-test: cpp
+	rm -rf $(INSTALL_PREFIX) $(CONSUMER_BUILD)
+	cmake --install $(CPP_BUILD) --prefix $(INSTALL_PREFIX)
+	cmake -S examples/cpp_consumer -B $(CONSUMER_BUILD) -G Ninja \
+	  -DCMAKE_PREFIX_PATH=$(abspath $(INSTALL_PREFIX))
+	cmake --build $(CONSUMER_BUILD)
+	$(CONSUMER_BUILD)/vpflip_consumer
+
+py-test: install
+	MPLBACKEND=Agg $(PY) -m pytest -q tests/python
+
+test: cpp-test consumer-test py-test
+	@echo "all tests passed"
+
+demo: install
+	MPLBACKEND=Agg $(PY) examples/demo.py --out out/demo
+
+bench: deps
+	cmake -S . -B $(BUILD)/bench -G Ninja -DVPFLIP_BUILD_BENCH=ON -DCMAKE_BUILD_TYPE=Release
+	cmake --build $(BUILD)/bench -j $(JOBS)
+	$(BUILD)/bench/bench/vpflip_bench
+
+clean:
+	rm -rf $(BUILD) $(VENV) out

@@ -1,0 +1,60 @@
+#pragma once
+/// @file params.hpp
+/// Vehicle and rotor parameters: paper Tables 1 and 2, with the derived rotor quantities of
+/// section 2 (K of eq. 8, sigma and the inflow ratio lambda of eq. 21, omega_min).
+/// Parameters are immutable once validated: controllers and models copy them at construction.
+
+#include <vpflip/types.hpp>
+
+namespace vpflip {
+
+/// Which value of Table 1's lift constant k to use (reading "k_lift", docs/readings.md).
+enum class KLiftReading {
+  /// k = 2.98e-5 N s^2/rad^2 as printed in Table 1; consistent with Table 2's
+  /// omega_min = sqrt(m g / (4 k)) = 196.2 rad/s. Default.
+  kTable1,
+  /// k = 2.98e-6 N s^2/rad^2 as in Luukkonen (2011), the source Table 1 cites.
+  kLuukkonen2011,
+};
+
+struct QuadrotorParams {
+  // --- Table 1 -----------------------------------------------------------------------------
+  double arm_length = 0.225;       ///< l, L: distance motor to centre of mass [m]
+  double rotor_radius = 0.075;     ///< R: tip radius of the propeller [m]
+  double k_lift = 2.98e-5;         ///< k: fixed-pitch lift constant [N s^2/rad^2]
+  Vec3 inertia{4.856e-3, 4.856e-3, 8.801e-3};  ///< (Ixx, Iyy, Izz) [kg m^2]
+  double mass = 0.468;             ///< m [kg]
+  Vec3 drag{0.25, 0.25, 0.25};     ///< diagonal of D [kg/s]
+  double gravity = 9.81;           ///< g [m/s^2]
+  // --- Table 2 -----------------------------------------------------------------------------
+  double air_density = 1.225;      ///< rho [kg/m^3]
+  double omega_min = 196.2;        ///< minimum rotor speed, as tabulated [rad/s]
+  double omega_ss = 392.5;         ///< steady-state (constant) rotor speed [rad/s]
+  int num_blades = 2;              ///< N_b [-]
+  double chord = 0.03;             ///< c: blade chord [m]
+  double lift_slope = 5.73;        ///< C_l_alpha: airfoil lift-curve slope [1/rad]
+  double alpha_max = 0.5235987755982988;   ///< upper blade-angle bound, pi/6 [rad]
+  double alpha_min = -0.5235987755982988;  ///< lower blade-angle bound, -pi/6 [rad]
+  double inflow_velocity = 0.5;    ///< v_0: air-flow velocity [m/s]
+
+  /// The paper's vehicle (Tables 1 and 2), validated.
+  static QuadrotorParams paper(KLiftReading k_reading = KLiftReading::kTable1);
+
+  /// Throws InvalidArgument naming the first parameter that is not finite or out of range
+  /// (non-positive mass, inertia, lengths, speeds, densities; alpha_max <= 0; alpha_min >= 0;
+  /// fewer than one blade; negative drag).
+  void validate() const;
+
+  /// K = rho * pi * R^4 * omega_ss^2, the thrust scale of eq. 8 [N].
+  double thrust_scale() const;
+  /// sigma = N_b * c / (pi * R), the rotor solidity of eq. 21 [-].
+  double solidity() const;
+  /// lambda = v_0 / (omega_ss * R), the inflow ratio of eq. 21 [-].
+  double inflow_ratio() const;
+  /// omega_min = sqrt(m g / (4 k)), the minimum rotor speed for flight (section 2) [rad/s].
+  double omega_min_from_lift() const;
+  /// Weight m g [N].
+  double weight() const { return mass * gravity; }
+};
+
+}  // namespace vpflip

@@ -1,0 +1,58 @@
+#pragma once
+/// @file so3.hpp
+/// SO(3) toolkit: hat/vee, exp/log, projection, ZYX Euler angles <-> R, Lee's error function
+/// Psi (eq. 28), the geometric errors e_R and e_Omega (section 3) and the Lie-group step.
+/// All functions are allocation-free and work on fixed-size types.
+
+#include <vpflip/types.hpp>
+
+namespace vpflip::so3 {
+
+/// hat: R^3 -> so(3), hat(w) v = w x v (section 2, after eq. 2).
+Mat3 hat(const Vec3& w);
+/// vee: so(3) -> R^3, the inverse of hat; uses the skew part of M (no check).
+Vec3 vee(const Mat3& M);
+
+/// Exponential map exp(hat(w)) by Rodrigues' formula; Taylor series below |w| = 1e-4 [rad].
+Mat3 exp(const Vec3& w);
+/// Logarithm: the rotation vector w in the closed ball |w| <= pi with exp(w) = R.
+/// Small-angle series near the identity; near pi the axis is taken from the symmetric part
+/// (R + R^T)/2 so the result stays accurate up to and at pi. Requires a rotation matrix.
+Vec3 log(const Mat3& R);
+
+/// The nearest rotation in the Frobenius norm (polar decomposition via SVD; det fixed to +1).
+Mat3 project(const Mat3& M);
+
+/// Orthogonality defect ||R^T R - I||_F.
+double orthogonality_error(const Mat3& R);
+/// True when R is finite, ||R^T R - I||_F <= tol and det R > 0.
+bool is_rotation(const Mat3& R, double tol = 1e-6);
+/// Throws InvalidArgument naming `name` and R when R is not a rotation (see is_rotation).
+void require_rotation(const char* name, const Mat3& R, double tol = 1e-6);
+
+/// R_ZYX(phi, theta, psi) of eq. 1: body to inertial, R = Rz(psi) Ry(theta) Rx(phi).
+Mat3 from_euler_zyx(double phi, double theta, double psi);
+inline Mat3 from_euler_zyx(const Vec3& euler) { return from_euler_zyx(euler(0), euler(1), euler(2)); }
+/// ZYX Euler angles (phi, theta, psi) of R with theta in [-pi/2, pi/2] and phi, psi in
+/// (-pi, pi]. At the gimbal lock (|cos theta| ~ 0) psi is set to 0 and phi absorbs the rest.
+Vec3 to_euler_zyx(const Mat3& R);
+/// Third column of R_ZYX(phi, theta, psi), the thrust direction of eqs. 3, 6 and 40.
+Vec3 thrust_direction_zyx(double phi, double theta, double psi);
+
+/// Lee's attitude error function, eq. 28: Psi = 2 - sqrt(tr(R_d^T R) + 1). In [0, 2];
+/// 0 at R = R_d, 2 at a 180-degree error. tr + 1 is clamped at 0 against round-off.
+double psi_error(const Mat3& R, const Mat3& Rd);
+
+/// Geometric attitude error of section 3:
+/// e_R = vee(R_d^T R - R^T R_d) / (2 sqrt(tr(R_d^T R) + 1)).
+/// The denominator vanishes at a 180-degree error; it is floored at `denominator_floor`
+/// (reading "e_R_floor", docs/readings.md), so e_R stays finite everywhere.
+Vec3 attitude_error(const Mat3& R, const Mat3& Rd, double denominator_floor = 1e-6);
+
+/// Angular-velocity error of section 3: e_Omega = Omega - R^T R_d Omega_d [rad/s].
+Vec3 angular_velocity_error(const Mat3& R, const Mat3& Rd, const Vec3& Omega, const Vec3& Omega_d);
+
+/// Lie-group step: R exp(hat(Omega) dt), Omega body rate [rad/s] held over dt [s].
+Mat3 lie_step(const Mat3& R, const Vec3& Omega, double dt);
+
+}  // namespace vpflip::so3

@@ -1,0 +1,73 @@
+#include <vpflip/errors.hpp>
+#include <vpflip/params.hpp>
+
+#include <cmath>
+#include <string>
+
+namespace vpflip {
+
+QuadrotorParams QuadrotorParams::paper(KLiftReading k_reading) {
+  QuadrotorParams p;
+  p.k_lift = (k_reading == KLiftReading::kTable1) ? 2.98e-5 : 2.98e-6;
+  p.validate();
+  return p;
+}
+
+void QuadrotorParams::validate() const {
+  require_positive("arm_length [m]", arm_length);
+  require_positive("rotor_radius [m]", rotor_radius);
+  require_positive("k_lift [N s^2/rad^2]", k_lift);
+  require_positive("inertia Ixx [kg m^2]", inertia.x());
+  require_positive("inertia Iyy [kg m^2]", inertia.y());
+  require_positive("inertia Izz [kg m^2]", inertia.z());
+  require_positive("mass [kg]", mass);
+  require_nonnegative("drag Dx [kg/s]", drag.x());
+  require_nonnegative("drag Dy [kg/s]", drag.y());
+  require_nonnegative("drag Dz [kg/s]", drag.z());
+  require_positive("gravity [m/s^2]", gravity);
+  require_positive("air_density [kg/m^3]", air_density);
+  require_positive("omega_min [rad/s]", omega_min);
+  require_positive("omega_ss [rad/s]", omega_ss);
+  if (num_blades < 1) {
+    throw InvalidArgument("num_blades must be >= 1, got " + std::to_string(num_blades));
+  }
+  require_positive("chord [m]", chord);
+  require_positive("lift_slope [1/rad]", lift_slope);
+  require_positive("alpha_max [rad]", alpha_max);
+  require_finite("alpha_min [rad]", alpha_min);
+  if (!(alpha_min < 0.0)) {
+    throw InvalidArgument("alpha_min [rad] must be < 0 (blades must reverse thrust), got " +
+                          detail::format_value(alpha_min));
+  }
+  require_nonnegative("inflow_velocity [m/s]", inflow_velocity);
+  // The triangle inequality of the principal moments: a physical rigid body has each moment
+  // no larger than the sum of the other two.
+  const double ix = inertia.x(), iy = inertia.y(), iz = inertia.z();
+  if (ix > iy + iz || iy > ix + iz || iz > ix + iy) {
+    throw InvalidArgument("inertia must satisfy the triangle inequality, got (" +
+                          detail::format_value(ix) + ", " + detail::format_value(iy) + ", " +
+                          detail::format_value(iz) + ") [kg m^2]");
+  }
+}
+
+double QuadrotorParams::thrust_scale() const {
+  // eq. 8: K = rho pi R^4 omega_ss^2
+  return air_density * M_PI * std::pow(rotor_radius, 4) * omega_ss * omega_ss;
+}
+
+double QuadrotorParams::solidity() const {
+  // eq. 21: sigma = N_b c / (pi R)
+  return num_blades * chord / (M_PI * rotor_radius);
+}
+
+double QuadrotorParams::inflow_ratio() const {
+  // eq. 21: lambda = v_0 / (omega_ss R)
+  return inflow_velocity / (omega_ss * rotor_radius);
+}
+
+double QuadrotorParams::omega_min_from_lift() const {
+  // section 2: omega_min = sqrt(m g / (4 k))
+  return std::sqrt(mass * gravity / (4.0 * k_lift));
+}
+
+}  // namespace vpflip

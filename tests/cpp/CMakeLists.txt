@@ -1,0 +1,6 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+file(GLOB VPFLIP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(vpflip_tests ${VPFLIP_TEST_SOURCES})
+target_link_libraries(vpflip_tests PRIVATE vpflip::core GTest::gtest GTest::gtest_main)
+gtest_discover_tests(vpflip_tests DISCOVERY_TIMEOUT 60)
