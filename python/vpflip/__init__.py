@@ -7,53 +7,8 @@ re-exports it and adds scenarios, the TPBVP front end, plots and the command lin
 from __future__ import annotations
 
 from vpflip import _core
-from vpflip._core import (
-    STATE_DIM,
-    STATE_NAMES,
-    WRENCH_DIM,
-    WRENCH_NAMES,
-    EulerModel,
-    InvalidArgument,
-    KLiftReading,
-    PaperSO3Model,
-    QuadrotorParams,
-    RigidBodyModel,
-    SolverError,
-    StateIndex,
-    TranslationDragReading,
-    TranslationInputReading,
-    WrenchIndex,
-    attitude_sdc,
-    coriolis_matrix,
-    euler_inertia_matrix,
-    euler_rate_matrix,
-    so3,
-    translation_sdc,
-)
+from vpflip._core import *  # noqa: F401,F403  (the public names of the core, listed below)
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "STATE_DIM",
-    "STATE_NAMES",
-    "WRENCH_DIM",
-    "WRENCH_NAMES",
-    "EulerModel",
-    "InvalidArgument",
-    "KLiftReading",
-    "PaperSO3Model",
-    "QuadrotorParams",
-    "RigidBodyModel",
-    "SolverError",
-    "StateIndex",
-    "TranslationDragReading",
-    "TranslationInputReading",
-    "WrenchIndex",
-    "attitude_sdc",
-    "coriolis_matrix",
-    "euler_inertia_matrix",
-    "euler_rate_matrix",
-    "so3",
-    "translation_sdc",
-    "__version__",
-]
+__all__ = sorted(n for n in dir(_core) if not n.startswith("_")) + ["__version__"]
