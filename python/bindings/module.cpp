@@ -7,6 +7,7 @@
 #include <vpflip/so3.hpp>
 #include <vpflip/types.hpp>
 
+#include <pybind11/native_enum.h>
 #include <pybind11/stl.h>
 
 namespace py = pybind11;
@@ -23,14 +24,18 @@ Mat3 to_rotation(const py::handle& obj, const char* name) {
 }
 
 void bind_types(py::module_& m) {
-  py::enum_<StateIndex>(m, "StateIndex", "Slots of the 12-state vector of eq. 5.")
+  // IntEnum, so that x[StateIndex.PHI] and slices work in NumPy.
+  py::native_enum<StateIndex>(m, "StateIndex", "enum.IntEnum", "Slots of the 12-state vector of eq. 5.")
       .value("X", kX).value("Y", kY).value("Z", kZ)
       .value("PHI", kPhi).value("THETA", kTheta).value("PSI", kPsi)
       .value("DX", kDX).value("DY", kDY).value("DZ", kDZ)
-      .value("DPHI", kDPhi).value("DTHETA", kDTheta).value("DPSI", kDPsi);
-  py::enum_<WrenchIndex>(m, "WrenchIndex", "Slots of the wrench (T, tau_phi, tau_theta, tau_psi).")
+      .value("DPHI", kDPhi).value("DTHETA", kDTheta).value("DPSI", kDPsi)
+      .finalize();
+  py::native_enum<WrenchIndex>(m, "WrenchIndex", "enum.IntEnum",
+                               "Slots of the wrench (T, tau_phi, tau_theta, tau_psi).")
       .value("THRUST", kThrust).value("TAU_PHI", kTauPhi).value("TAU_THETA", kTauTheta)
-      .value("TAU_PSI", kTauPsi);
+      .value("TAU_PSI", kTauPsi)
+      .finalize();
   py::list state_names, wrench_names;
   for (const char* n : kStateNames) state_names.append(n);
   for (const char* n : kWrenchNames) wrench_names.append(n);
