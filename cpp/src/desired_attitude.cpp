@@ -1,0 +1,74 @@
+#include <vpflip/control/desired_attitude.hpp>
+#include <vpflip/errors.hpp>
+#include <vpflip/so3.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace vpflip::control {
+
+void FlipSchedule::validate() const {
+  require_finite("flip.flip_value [rad]", flip_value);
+  require_finite("flip.t1 [s]", t1);
+  require_finite("flip.t2 [s]", t2);
+  if (!enabled) return;
+  if (t1 < 0.0) {
+    throw InvalidArgument("flip.t1 [s] must be >= 0, got " + detail::format_value(t1));
+  }
+  if (!(t2 > t1)) {
+    throw InvalidArgument("flip.t2 [s] must be > flip.t1 = " + detail::format_value(t1) + ", got " +
+                          detail::format_value(t2));
+  }
+}
+
+double FlipSchedule::apply(double t, double angle_f) const {
+  // eq. 30
+  if (!enabled || t < t1) return angle_f;
+  if (t < t2) return flip_value;
+  return angle_f + flip_value;
+}
+
+DesiredAttitude::DesiredAttitude(const QuadrotorParams& params, const DesiredAttitudeConfig& config)
+    : g_(params.gravity), config_(config) {
+  params.validate();
+  require_finite("psi_des [rad]", config.psi_des);
+  config.flip.validate();
+}
+
+void DesiredAttitude::update(double t, const Vec3& u_t, DesiredAttitudeOutput& out) const {
+  const double cp = std::cos(config_.psi_des), sp = std::sin(config_.psi_des);
+  const double az = u_t.z() + g_;
+  const double num_theta = u_t.x() * cp + u_t.y() * sp;
+  // Section 3, theta_des: arctan as printed (reading "theta_des").
+  const double theta_des = (config_.theta_reading == ThetaDesReading::kAtan)
+                               ? std::atan(num_theta / az)
+                               : std::atan2(num_theta, az);
+  // Section 3, phi_des,f: the arcsin argument is a ratio bounded by 1 in exact arithmetic;
+  // clip it against round-off (reading "phi_des_clip").
+  const double norm = std::sqrt(u_t.x() * u_t.x() + u_t.y() * u_t.y() + az * az);
+  double arg = (norm > 0.0) ? (u_t.x() * sp - u_t.y() * cp) / norm : 0.0;
+  out.asin_clipped = arg > 1.0 || arg < -1.0;
+  arg = std::clamp(arg, -1.0, 1.0);
+  const double phi_f = std::asin(arg);
+  out.euler_des_unscheduled = Vec3(phi_f, theta_des, config_.psi_des);
+  out.euler_des = out.euler_des_unscheduled;
+  // eq. 30
+  if (config_.flip.axis == FlipAxis::kRoll) {
+    out.euler_des(0) = config_.flip.apply(t, phi_f);
+  } else {
+    out.euler_des(1) = config_.flip.apply(t, theta_des);
+  }
+  out.R_d = so3::from_euler_zyx(out.euler_des);
+}
+
+double thrust_from_virtual_input(const QuadrotorParams& params, const Mat3& R, const Vec3& u_t,
+                                 ThrustProjectionReading reading) {
+  // The formula before eq. 28 (cf. eq. 40): T = m R3 . (u_t + g e3).
+  Vec3 a = u_t;
+  a.z() += params.gravity;
+  const Vec3 r3 = (reading == ThrustProjectionReading::kColumn) ? Vec3(R.col(2))
+                                                                : Vec3(R.row(2).transpose());
+  return params.mass * r3.dot(a);
+}
+
+}  // namespace vpflip::control
