@@ -40,9 +40,15 @@ void DesiredAttitude::update(double t, const Vec3& u_t, DesiredAttitudeOutput& o
   const double az = u_t.z() + g_;
   const double num_theta = u_t.x() * cp + u_t.y() * sp;
   // Section 3, theta_des: arctan as printed (reading "theta_des").
-  const double theta_des = (config_.theta_reading == ThetaDesReading::kAtan)
-                               ? std::atan(num_theta / az)
-                               : std::atan2(num_theta, az);
+  // At u3 + g = 0 the printed ratio is num/0: +-pi/2, or 0/0 when num = 0 too (then 0).
+  double theta_des;
+  if (config_.theta_reading == ThetaDesReading::kAtan2) {
+    theta_des = std::atan2(num_theta, az);
+  } else if (az != 0.0) {
+    theta_des = std::atan(num_theta / az);
+  } else {
+    theta_des = (num_theta == 0.0) ? 0.0 : std::copysign(M_PI / 2, num_theta);
+  }
   // Section 3, phi_des,f: the arcsin argument is a ratio bounded by 1 in exact arithmetic;
   // clip it against round-off (reading "phi_des_clip").
   const double norm = std::sqrt(u_t.x() * u_t.x() + u_t.y() * u_t.y() + az * az);

@@ -1,0 +1,143 @@
+"""Figures of a closed-loop run (the paper's Figs. 12-19 for regulation), written as PNGs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+
+from vpflip._io import atomic_write_bytes
+
+if TYPE_CHECKING:  # pragma: no cover
+    from vpflip.simulation import RunResult
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: Path) -> Path:
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    _plt().close(fig)
+    atomic_write_bytes(path, buf.getvalue())
+    return path
+
+
+def quad_body_segments(position: np.ndarray, R: np.ndarray, arm: float) -> list[np.ndarray]:
+    """Line segments (2x3 arrays) of the quadrotor body: two arms and the thrust axis."""
+    p = np.asarray(position)
+    segs = []
+    for axis in (0, 1):
+        d = R[:, axis] * arm
+        segs.append(np.vstack([p - d, p + d]))
+    segs.append(np.vstack([p, p + R[:, 2] * arm * 0.6]))
+    return segs
+
+
+def draw_path_3d(ax, xs: np.ndarray, Rs: np.ndarray, *, arm: float, n_bodies: int = 12,
+                 color: str = "C0", label: str | None = None, target: Sequence[float] | None = None) -> None:
+    """The 3D path with the body drawn at n_bodies instants (arms black/grey, thrust axis red)."""
+    ax.plot(xs[:, 0], xs[:, 1], xs[:, 2], color=color, lw=1.2, label=label)
+    idx = np.linspace(0, len(xs) - 1, n_bodies).astype(int)
+    for i in idx:
+        arm_a, arm_b, up = quad_body_segments(xs[i, :3], Rs[i], arm)
+        ax.plot(*arm_a.T, color="k", lw=1.5)
+        ax.plot(*arm_b.T, color="0.5", lw=1.5)
+        ax.plot(*up.T, color="r", lw=1.0)
+    if target is not None:
+        ax.scatter(*np.asarray(target), color="g", marker="*", s=80, label="target")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+
+
+def _lines(ax, t, ys, labels, ylabel, refs=None):
+    for i, lab in enumerate(labels):
+        ax.plot(t, ys[:, i], label=lab, color=f"C{i}")
+        if refs is not None:
+            ax.axhline(refs[i], color=f"C{i}", ls=":", lw=0.8)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+
+
+def regulation_figures(run: "RunResult", folder: str | Path) -> list[Path]:
+    """Figs. 12-19 of one regulation run: positions, orientation, 3D path, thrust, moments,
+    blade angles, det R and Psi."""
+    plt = _plt()
+    d = Path(folder)
+    d.mkdir(parents=True, exist_ok=True)
+    log, s = run.log, run.scenario
+    t, x = log["t"], log["x"]
+    name = s.name
+    target = s["target"]["position"]
+    out = []
+
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    _lines(ax, t, x[:, 0:3], ["x", "y", "z"], "position [m]", refs=target)
+    ax.set_title(f"{name}: position (Fig. 12); dotted: target")
+    out.append(_save(fig, d / "fig12_position.png"))
+
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    _lines(ax, t, x[:, 3:6], ["phi", "theta", "psi"], "Euler angles [rad]")
+    ax.plot(t, log["euler_des"][:, 0], "k--", lw=0.8, label="phi_des")
+    ax.legend(fontsize=8)
+    ax.set_title(f"{name}: orientation (Fig. 13)")
+    out.append(_save(fig, d / "fig13_orientation.png"))
+
+    fig = plt.figure(figsize=(6.5, 5.5))
+    ax = fig.add_subplot(projection="3d")
+    Rs = log["R"].reshape(-1, 3, 3)
+    draw_path_3d(ax, x, Rs, arm=s["vehicle"]["arm_length"] * 1.5, target=target)
+    ax.set_title(f"{name}: path and body (Fig. 14)")
+    out.append(_save(fig, d / "fig14_path3d.png"))
+
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    ax.plot(t, log["wrench_cmd"][:, 0], color="0.6", lw=0.8, label="commanded")
+    ax.plot(t, log["wrench_applied"][:, 0], color="C0", label="applied (saturated blades)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("T_B [N]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"{name}: total thrust (Fig. 15)")
+    out.append(_save(fig, d / "fig15_thrust.png"))
+
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    _lines(ax, t, log["wrench_applied"][:, 1:4], ["tau_phi", "tau_theta", "tau_psi"], "applied torque [N m]")
+    ax.set_title(f"{name}: input moments (Fig. 16)")
+    out.append(_save(fig, d / "fig16_torques.png"))
+
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    _lines(ax, t, log["alpha"], [f"alpha{i + 1}" for i in range(4)], "blade angle [rad]")
+    v = s["vehicle"]
+    for lim in (v["alpha_min"], v["alpha_max"]):
+        ax.axhline(lim, color="k", ls="--", lw=0.7)
+    ax.set_title(f"{name}: blade angles (Fig. 17); dashed: saturation")
+    out.append(_save(fig, d / "fig17_blades.png"))
+
+    fig, ax = plt.subplots(figsize=(7, 3.2))
+    ax.plot(t, log["det_R"] - 1.0)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("det R - 1")
+    ax.grid(alpha=0.3)
+    ax.set_title(f"{name}: determinant of R (Fig. 18)")
+    out.append(_save(fig, d / "fig18_detR.png"))
+
+    fig, ax = plt.subplots(figsize=(7, 3.2))
+    ax.plot(t, log["psi"])
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("Psi(R, R_d)")
+    ax.grid(alpha=0.3)
+    ax.set_title(f"{name}: error function, eq. 28 (Fig. 19)")
+    out.append(_save(fig, d / "fig19_psi.png"))
+    return out

@@ -1,0 +1,249 @@
+"""One call per run: a scenario in, the log as arrays and the metrics of metrics.json out."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vpflip import _core
+from vpflip._io import atomic_write_text, prepare_out_dir
+from vpflip.scenario import Scenario, load_scenario
+
+#: Readings that are not options: the paper leaves one sensible reading (docs/readings.md).
+FIXED_READINGS: dict[str, str] = {
+    "eq7_first_block": "xi1dot (eq. 7 prints xi1)",
+    "eq12_pitch_row": "tau_theta = K L (-C_T1 + C_T3) from eq. 10 (eq. 12 lacks the row)",
+    "blade_formula_K": "eq. 20 then eq. 21 (the discretised formula's extra K belongs to A of eq. 13)",
+    "ct_prev": "C_T rebuilt from the saturated blades; the first step starts from hover",
+    "omega_d": "0 (Omega_d is not defined for regulation)",
+    "eq30_at_t2": "the last branch (t >= t2)",
+    "phi_des_clip": "arcsin argument clipped to [-1, 1]",
+}
+
+
+def _enum(enum_type: Any, name: str) -> Any:
+    return getattr(enum_type, name.upper())
+
+
+def params_from_scenario(s: Scenario) -> _core.QuadrotorParams:
+    """QuadrotorParams of the scenario's [vehicle] table, validated by the core."""
+    v = dict(s["vehicle"])
+    reading = v.pop("k_lift_reading")
+    p = _core.QuadrotorParams.paper(_enum(_core.KLiftReading, reading))
+    for key, value in v.items():
+        setattr(p, key, value)
+    p.validate()
+    return p
+
+
+def regulation_config(s: Scenario) -> _core.RegulationConfig:
+    """The core's RegulationConfig for a regulation scenario."""
+    w, r, f, tgt = s["weights"], s["readings"], s["flip"], s["target"]
+    c = _core.RegulationConfig()
+    c.Q_t = np.diag(s.resolved_q_t())
+    c.R_t = np.diag(w["R_t"])
+    c.Q_o = np.diag(w["Q_o"])
+    c.R_o = np.diag(w["R_o"])
+    c.translation_drag = _enum(_core.TranslationDragReading, r["translation_drag"])
+    c.translation_input = _enum(_core.TranslationInputReading, r["translation_input"])
+    c.thrust_projection = _enum(_core.ThrustProjectionReading, r["thrust_projection"])
+    c.theta_des = _enum(_core.ThetaDesReading, r["theta_des"])
+    c.e_R_floor = r["e_R_floor"]
+    c.psi_des = tgt["psi_des"]
+    c.target_position = tgt["position"]
+    c.target_velocity = tgt["velocity"]
+    c.flip_enabled = f["enabled"]
+    c.flip_value = f["value"]
+    c.t1 = f["t1"]
+    c.t2 = f["t2"]
+    c.flip_axis = _enum(_core.FlipAxis, f["axis"])
+    return c
+
+
+def allocator_options(s: Scenario) -> _core.AllocatorOptions:
+    a = s["allocation"]
+    o = _core.AllocatorOptions()
+    o.yaw_law = _enum(_core.YawLaw, a["yaw_law"])
+    o.mode = _enum(_core.AllocationMode, a["mode"])
+    o.w_yaw = a["w_yaw"]
+    return o
+
+
+def sim_config(s: Scenario) -> _core.SimConfig:
+    sim = s["simulation"]
+    c = _core.SimConfig()
+    c.dt = sim["dt"]
+    c.t_final = sim["t_final"]
+    c.plant = _enum(_core.PlantModel, sim["plant"])
+    c.attitude_integrator = _enum(_core.AttitudeIntegrator, sim["attitude_integrator"])
+    x0 = np.zeros(_core.STATE_DIM)
+    x0[0:3] = sim["initial_position"]
+    x0[3:6] = sim["initial_euler"]
+    c.x0 = x0
+    c.R0 = _core.so3.from_euler_zyx(*sim["initial_euler"])
+    return c
+
+
+def readings_used(s: Scenario) -> dict[str, Any]:
+    """Every reading the run used, by name (docs/readings.md)."""
+    r = dict(s["readings"])
+    r["q_t"] = {"reading": r["q_t"], "Q_t_diagonal": s.resolved_q_t(),
+                "explicit": s["weights"]["Q_t"] is not None}
+    r["k_lift"] = s["vehicle"]["k_lift_reading"]
+    r["yaw_law"] = s["allocation"]["yaw_law"]
+    r["allocation_mode"] = s["allocation"]["mode"]
+    r.update(FIXED_READINGS)
+    return r
+
+
+@dataclass
+class RunResult:
+    """A finished run: the log as arrays, metrics (metrics.json) and whether it succeeded."""
+
+    scenario: Scenario
+    log: dict[str, np.ndarray]
+    metrics: dict[str, Any]
+    ok: bool
+    message: str = ""
+    figures: list[Path] = field(default_factory=list)
+
+    @property
+    def t(self) -> np.ndarray:
+        return self.log["t"]
+
+    @property
+    def states(self) -> np.ndarray:
+        """(N + 1, 12) states in eq. 5 order."""
+        return self.log["x"]
+
+    def csv_text(self) -> str:
+        return trajectory_csv(self.log, so3=self.metrics.get("so3_plant", False))
+
+    def save(self, out: str | Path, *, force: bool = False, figures: bool = True) -> Path:
+        """Write metrics.json, trajectory.csv and figures/*.png into `out` (refuses a
+        non-empty folder unless force=True)."""
+        d = prepare_out_dir(out, force=force)
+        atomic_write_text(d / "trajectory.csv", self.csv_text())
+        if figures:
+            from vpflip import figures as figs
+
+            self.figures = figs.regulation_figures(self, d / "figures")
+        atomic_write_text(d / "metrics.json", json.dumps(_jsonable(self.metrics), indent=2) + "\n")
+        return d
+
+
+def _jsonable(v: Any) -> Any:
+    if isinstance(v, dict):
+        return {k: _jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, np.ndarray):
+        return _jsonable(v.tolist())
+    if isinstance(v, (np.floating, float)):
+        f = float(v)
+        return f if math.isfinite(f) else None
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    return v
+
+
+def blade_sign_change_time(t: np.ndarray, alpha: np.ndarray) -> float | None:
+    """Last time the mean blade angle goes from + to - (None if it never does) [s]."""
+    mean = alpha.mean(axis=1)
+    idx = np.nonzero((mean[:-1] > 0) & (mean[1:] <= 0))[0]
+    if idx.size == 0:
+        return None
+    i = idx[-1]
+    # linear interpolation of the zero crossing
+    m0, m1 = mean[i], mean[i + 1]
+    return float(t[i] + (t[i + 1] - t[i]) * m0 / (m0 - m1)) if m0 != m1 else float(t[i])
+
+
+def compute_metrics(s: Scenario, log: dict[str, np.ndarray], *, wall_time_s: float,
+                    so3_plant: bool) -> dict[str, Any]:
+    x = log["x"]
+    target = np.asarray(s["target"]["position"])
+    n = x.shape[0]
+    R_last = log["R"][-1].reshape(3, 3)
+    applied = log["wrench_applied"]
+    m: dict[str, Any] = {
+        "final_position_error_m": float(np.linalg.norm(x[-1, 0:3] - target)),
+        "final_position_m": x[-1, 0:3].tolist(),
+        "final_euler_rad": x[-1, 3:6].tolist(),
+        "max_abs_det_R_minus_1": float(np.max(np.abs(log["det_R"] - 1.0))),
+        "max_orthogonality_error": float(np.max(log["orthogonality"])),
+        "blade_saturation_fraction": float(np.mean(log["saturated"].any(axis=1))),
+        "peak_thrust_N": float(applied[:, 0].max()),
+        "min_thrust_N": float(applied[:, 0].min()),
+        "peak_torque_Nm": np.abs(applied[:, 1:4]).max(axis=0).tolist(),
+        "blade_sign_change_time_s": blade_sign_change_time(log["t"], log["alpha"]),
+        "riccati_failed_steps": int(np.count_nonzero(log["care_status"])),
+        "dt_s": float(s["simulation"]["dt"]),
+        "steps": int(n - 1),
+        "wall_time_s": float(wall_time_s),
+        "so3_plant": so3_plant,
+    }
+    if so3_plant:
+        m["final_euler_from_R_rad"] = _core.so3.to_euler_zyx(_core.so3.project(R_last)).tolist()
+    if s["scenario"]["controller"] == "geometric":
+        m["final_psi"] = float(log["psi"][-1])
+    m["readings"] = readings_used(s)
+    m["scenario"] = s.data
+    return m
+
+
+def trajectory_csv(log: dict[str, np.ndarray], *, so3: bool) -> str:
+    """trajectory.csv: a header row, then one row per step (../DESIGN.md columns)."""
+    cols: list[tuple[str, np.ndarray]] = [("t", log["t"])]
+    cols += [(n, log["x"][:, i]) for i, n in enumerate(_core.STATE_NAMES)]
+    cols += [(f"{n}_cmd", log["wrench_cmd"][:, i]) for i, n in enumerate(_core.WRENCH_NAMES)]
+    cols += [(n, log["wrench_applied"][:, i]) for i, n in enumerate(_core.WRENCH_NAMES)]
+    cols += [(f"alpha{i + 1}", log["alpha"][:, i]) for i in range(4)]
+    cols += [(f"ct{i + 1}", log["ct"][:, i]) for i in range(4)]
+    if so3:
+        cols += [(f"R{i + 1}{j + 1}", log["R"][:, 3 * i + j]) for i in range(3) for j in range(3)]
+    cols += [(f"sat{i + 1}", log["saturated"][:, i]) for i in range(4)]
+    cols += [(f"{n}_des", log["euler_des"][:, i]) for i, n in enumerate(("phi", "theta", "psi"))]
+    cols += [("psi_error", log["psi"]), ("det_R", log["det_R"]), ("care_status", log["care_status"])]
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow([c[0] for c in cols])
+    data = np.column_stack([c[1].astype(float) for c in cols])
+    for row in data:
+        w.writerow([f"{v:.10g}" for v in row])
+    return buf.getvalue()
+
+
+def simulate(scenario: Scenario | str | Path, *, out: str | Path | None = None,
+             force: bool = False, figures: bool = True) -> RunResult:
+    """Run a scenario in one call. With `out`, also write its files there.
+
+    Raises ValueError (ScenarioError) for bad input before anything runs; a run that fails
+    (diverged, solver failure) returns ok=False with the reason in `message`.
+    """
+    s = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    kind = s["scenario"]["kind"]
+    if kind != "regulation":
+        raise NotImplementedError(f"scenario kind {kind!r} is not available yet")
+    params = params_from_scenario(s)
+    controller = _enum(_core.RegulationController, s["scenario"]["controller"])
+    raw = _core.run_regulation(params=params, controller=controller,
+                               control_config=regulation_config(s),
+                               allocator_options=allocator_options(s), sim_config=sim_config(s))
+    steps_run = int(raw["steps_run"])
+    log = {k: np.asarray(v)[:steps_run] for k, v in raw["log"].items()}
+    so3_plant = s["simulation"]["plant"] != "euler"
+    metrics = compute_metrics(s, log, wall_time_s=float(raw["wall_time_s"]), so3_plant=so3_plant)
+    metrics["ok"] = bool(raw["ok"])
+    metrics["failure"] = raw["message"] or None
+    result = RunResult(scenario=s, log=log, metrics=metrics, ok=bool(raw["ok"]), message=raw["message"])
+    if out is not None:
+        result.save(out, force=force, figures=figures)
+    return result
