@@ -77,5 +77,7 @@ py::array_t<double> to_numpy(const Eigen::MatrixBase<Derived>& m) {
 void bind_model(py::module_& m);
 void bind_allocation(py::module_& m);
 void bind_riccati(py::module_& m);
+void bind_dre(py::module_& m);
+void bind_control(py::module_& m);
 
 }  // namespace vpflip::bindings

@@ -223,4 +223,6 @@ PYBIND11_MODULE(_core, m) {
   vpflip::bindings::bind_model(m);
   vpflip::bindings::bind_allocation(m);
   vpflip::bindings::bind_riccati(m);
+  vpflip::bindings::bind_dre(m);
+  vpflip::bindings::bind_control(m);
 }
