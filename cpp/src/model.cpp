@@ -56,6 +56,11 @@ Mat3 coriolis_matrix(const Vec3& inertia, const Vec3& euler, const Vec3& euler_r
   return C;
 }
 
+Vec3 generalized_torque_from_body(const Vec3& euler, const Vec3& tau_body) {
+  // Power balance: tau_body . Omega = tau_body . (W xi2dot) = (W^T tau_body) . xi2dot.
+  return euler_rate_matrix(euler).transpose() * tau_body;
+}
+
 namespace {
 
 /// J^-1 b for J = W^T I W, solved as W^-1 I^-1 W^-T b (W is singular only at cos theta = 0).

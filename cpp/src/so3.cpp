@@ -22,6 +22,7 @@ Vec3 vee(const Mat3& M) {
 }
 
 Mat3 exp(const Vec3& w) {
+  require_finite("rotation vector w [rad]", w);
   const double theta2 = w.squaredNorm();
   const double theta = std::sqrt(theta2);
   double a, b;  // R = I + a hat(w) + b hat(w)^2
@@ -38,6 +39,7 @@ Mat3 exp(const Vec3& w) {
 }
 
 Vec3 log(const Mat3& R) {
+  require_rotation("R", R);
   const double tr = R.trace();
   const double cos_theta = std::clamp(0.5 * (tr - 1.0), -1.0, 1.0);
   const Vec3 s = vee(R);  // = sin(theta) * axis
@@ -93,6 +95,9 @@ void require_rotation(const char* name, const Mat3& R, double tol) {
 }
 
 Mat3 from_euler_zyx(double phi, double theta, double psi) {
+  require_finite("Euler angle phi [rad]", phi);
+  require_finite("Euler angle theta [rad]", theta);
+  require_finite("Euler angle psi [rad]", psi);
   // eq. 1
   const double cf = std::cos(phi), sf = std::sin(phi);
   const double ct = std::cos(theta), st = std::sin(theta);
@@ -105,15 +110,20 @@ Mat3 from_euler_zyx(double phi, double theta, double psi) {
 }
 
 Vec3 to_euler_zyx(const Mat3& R) {
-  const double st = std::clamp(-R(2, 0), -1.0, 1.0);
-  const double theta = std::asin(st);
+  require_rotation("R", R);
+  // R = Rz(psi) Ry(theta) Rx(phi) (eq. 1). psi from the first column; then
+  // M = Rz(-psi) R = Ry(theta) Rx(phi) = [[ct, st sf, st cf], [0, cf, -sf], [-st, ct sf, ct cf]]
+  // gives theta = atan2(-R(2,0), M(0,0)) and phi = atan2(-M(1,2), M(1,1)). Unlike asin(-R(2,0))
+  // and atan2(R(2,1), R(2,2)), these stay well conditioned up to and at the gimbal lock, so
+  // from_euler_zyx(to_euler_zyx(R)) = R to round-off everywhere.
   const double ct_sq = R(0, 0) * R(0, 0) + R(1, 0) * R(1, 0);
-  if (ct_sq > 1e-20) {
-    return Vec3(std::atan2(R(2, 1), R(2, 2)), theta, std::atan2(R(1, 0), R(0, 0)));
-  }
-  // Gimbal lock: only phi -/+ psi is defined; set psi = 0.
-  // With psi = 0 and theta = +-pi/2: R(0,1) = st sf, R(1,1) = cf.
-  return Vec3(std::atan2(st * R(0, 1), R(1, 1)), theta, 0.0);
+  // Gimbal lock (|cos theta| < 1e-14): only phi -/+ psi is defined; set psi = 0.
+  const double psi = (ct_sq > 1e-28) ? std::atan2(R(1, 0), R(0, 0)) : 0.0;
+  const double c = std::cos(psi), s = std::sin(psi);
+  const double m00 = c * R(0, 0) + s * R(1, 0);  // = cos(theta) >= 0
+  const double m11 = -s * R(0, 1) + c * R(1, 1);
+  const double m12 = -s * R(0, 2) + c * R(1, 2);
+  return Vec3(std::atan2(-m12, m11), std::atan2(-R(2, 0), m00), psi);
 }
 
 Vec3 thrust_direction_zyx(double phi, double theta, double psi) {
@@ -125,12 +135,17 @@ Vec3 thrust_direction_zyx(double phi, double theta, double psi) {
 }
 
 double psi_error(const Mat3& R, const Mat3& Rd) {
+  require_rotation("R", R);
+  require_rotation("R_d", Rd);
   // eq. 28
   const double tr = (Rd.transpose() * R).trace();
   return 2.0 - std::sqrt(std::max(tr + 1.0, 0.0));
 }
 
 Vec3 attitude_error(const Mat3& R, const Mat3& Rd, double denominator_floor) {
+  require_rotation("R", R);
+  require_rotation("R_d", Rd);
+  require_positive("e_R denominator_floor", denominator_floor);
   // Section 3, after eq. 29.
   const Mat3 E = Rd.transpose() * R;
   const double denom = 2.0 * std::sqrt(std::max(E.trace() + 1.0, 0.0));
@@ -139,12 +154,57 @@ Vec3 attitude_error(const Mat3& R, const Mat3& Rd, double denominator_floor) {
 }
 
 Vec3 angular_velocity_error(const Mat3& R, const Mat3& Rd, const Vec3& Omega, const Vec3& Omega_d) {
+  require_rotation("R", R);
+  require_rotation("R_d", Rd);
+  require_finite("omega [rad/s]", Omega);
+  require_finite("omega_d [rad/s]", Omega_d);
   // Section 3: e_Omega = Omega - R^T R_d Omega_d
   return Omega - R.transpose() * (Rd * Omega_d);
 }
 
 Mat3 lie_step(const Mat3& R, const Vec3& Omega, double dt) {
-  return R * so3::exp(Omega * dt);
+  require_finite("R", R);
+  require_finite("omega [rad/s]", Omega);
+  require_finite("dt [s]", dt);
+  const Mat3 Rn = R * so3::exp(Omega * dt);
+  // One Newton-Schulz step towards the polar factor, R <- R (3 I - R^T R) / 2: it squares the
+  // orthogonality defect, so the round-off of each product cannot accumulate over many steps
+  // (without it |det R - 1| grows to ~1e-10 over 10^6 steps).
+  return 0.5 * Rn * (3.0 * Mat3::Identity() - Rn.transpose() * Rn);
+}
+
+Mat3 right_jacobian(const Vec3& w) {
+  require_finite("rotation vector w [rad]", w);
+  const double t2 = w.squaredNorm();
+  const double t = std::sqrt(t2);
+  double a, b;  // Jr = I - a hat(w) + b hat(w)^2
+  if (t < 1e-3) {
+    a = 0.5 - t2 / 24.0 + t2 * t2 / 720.0;
+    b = 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0;
+  } else {
+    a = (1.0 - std::cos(t)) / t2;
+    b = (t - std::sin(t)) / (t2 * t);
+  }
+  const Mat3 W = hat(w);
+  return Mat3::Identity() - a * W + b * W * W;
+}
+
+Mat3 right_jacobian_inverse(const Vec3& w) {
+  require_finite("rotation vector w [rad]", w);
+  const double t2 = w.squaredNorm();
+  const double t = std::sqrt(t2);
+  if (!(t < 2.0 * M_PI - 1e-6)) {
+    throw InvalidArgument("right_jacobian_inverse needs |w| < 2 pi, got |w| = " +
+                          detail::format_value(t) + " rad");
+  }
+  double c;  // Jr^-1 = I + 1/2 hat(w) + c hat(w)^2, c = 1/t^2 - cot(t/2) / (2 t)
+  if (t < 1e-3) {
+    c = 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0;
+  } else {
+    c = 1.0 / t2 - std::cos(0.5 * t) / (2.0 * t * std::sin(0.5 * t));
+  }
+  const Mat3 W = hat(w);
+  return Mat3::Identity() + 0.5 * W + c * W * W;
 }
 
 }  // namespace vpflip::so3

@@ -23,6 +23,11 @@ Mat3 euler_inertia_matrix(const Vec3& inertia, const Vec3& euler);
 /// Satisfies Jdot - 2C skew-symmetric and equals the Christoffel-symbol form of J.
 Mat3 coriolis_matrix(const Vec3& inertia, const Vec3& euler, const Vec3& euler_rate);
 
+/// The generalized torque conjugate to the Euler angles (the tau_B of eq. 4 in Luukkonen's
+/// convention) that does the same work as the body torque tau_body: W(xi2)^T tau_body [N m].
+/// With it, EulerModel and RigidBodyModel describe the same motion.
+Vec3 generalized_torque_from_body(const Vec3& euler, const Vec3& tau_body);
+
 /// Eq. 6: the Euler-angle state-space model. Input u = (T, tau_phi, tau_theta, tau_psi).
 /// tau_B enters as the generalized torque conjugate to xi2 (eq. 4), as in Luukkonen (2011).
 class EulerModel {
