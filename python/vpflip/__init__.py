@@ -12,3 +12,14 @@ from vpflip._core import *  # noqa: F401,F403  (the public names of the core, li
 __version__ = "0.1.0"
 
 __all__ = sorted(n for n in dir(_core) if not n.startswith("_")) + ["__version__"]
+
+from vpflip.tpbvp import (  # noqa: E402
+    EulerSingularityError,
+    FlipProblem,
+    FlipTrajectory,
+    TrajectorySolverError,
+    solve_flip_trajectory,
+)
+
+__all__ += ["EulerSingularityError", "FlipProblem", "FlipTrajectory", "TrajectorySolverError",
+            "solve_flip_trajectory"]

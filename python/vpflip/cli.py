@@ -1,0 +1,233 @@
+"""The ``vpflip`` command line.
+
+Subcommands register themselves in ``SUBCOMMANDS`` (name -> function adding its parser); each
+parser sets ``handler``, a function ``(args) -> int``. Exit codes: 0 ok, 1 the run failed
+(diverged, solver failure), 2 bad input (including an output folder that would be overwritten).
+
+    vpflip trajectory [--tf S] [--start x,y,z,phi,theta,psi] [--end x,y,z[,phi,theta,psi]]
+                      [--flip ANGLE] [--axis roll|pitch] [--out DIR] [--force] ...
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import json
+import math
+import operator
+import sys
+from pathlib import Path
+from typing import Any, Callable, Optional, Sequence
+
+__all__ = ["main", "build_parser", "SUBCOMMANDS", "parse_number", "parse_vector", "CliError"]
+
+
+class CliError(Exception):
+    """Bad command-line input (exit code 2)."""
+
+
+# -- value parsing -------------------------------------------------------------------------------
+_BINOPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
+           ast.Div: operator.truediv, ast.Pow: operator.pow}
+_UNOPS = {ast.UAdd: operator.pos, ast.USub: operator.neg}
+_NAMES = {"pi": math.pi, "inf": math.inf, "nan": math.nan}
+
+
+def parse_number(text: str) -> float:
+    """A float from a number or a small arithmetic expression with ``pi``: "3", "-pi/2", "2*pi".
+
+    ``nan`` and ``inf`` parse too, so that the problem's own validation names them.
+    """
+    def ev(node: ast.AST) -> float:
+        if isinstance(node, ast.Expression):
+            return ev(node.body)
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
+            return float(node.value)
+        if isinstance(node, ast.Name) and node.id.lower() in _NAMES:
+            return _NAMES[node.id.lower()]
+        if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
+            return _BINOPS[type(node.op)](ev(node.left), ev(node.right))
+        if isinstance(node, ast.UnaryOp) and type(node.op) in _UNOPS:
+            return _UNOPS[type(node.op)](ev(node.operand))
+        raise ValueError
+    try:
+        return float(ev(ast.parse(text.strip(), mode="eval")))
+    except (SyntaxError, ValueError, TypeError, ZeroDivisionError, OverflowError):
+        raise argparse.ArgumentTypeError(
+            f"not a number: {text!r} (use e.g. 3, -1.5, pi, -pi/2, 2*pi)") from None
+
+
+def parse_vector(text: str) -> list[float]:
+    """Comma-separated numbers (each as in parse_number): "-3,2,1,pi,0,0"."""
+    parts = [p for p in text.split(",")]
+    if not parts or any(not p.strip() for p in parts):
+        raise argparse.ArgumentTypeError(f"not a comma-separated list of numbers: {text!r}")
+    return [parse_number(p) for p in parts]
+
+
+def _vector_of(n_allowed: Sequence[int], what: str) -> Callable[[str], list[float]]:
+    def parse(text: str) -> list[float]:
+        v = parse_vector(text)
+        if len(v) not in n_allowed:
+            raise argparse.ArgumentTypeError(
+                f"{what} needs {' or '.join(str(n) for n in n_allowed)} comma-separated numbers, "
+                f"got {len(v)}: {text!r}")
+        return v
+    parse.__name__ = what
+    return parse
+
+
+# -- output folder ---------------------------------------------------------------------------------
+def prepare_output_dir(path: Path, *, force: bool) -> Path:
+    """Create ``path``; refuse (CliError) an existing non-empty folder unless ``force``."""
+    if path.exists() and not path.is_dir():
+        raise CliError(f"--out {path} exists and is not a folder")
+    if path.is_dir() and any(path.iterdir()) and not force:
+        raise CliError(f"--out {path} exists and is not empty; pass --force to overwrite its files")
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+# -- vpflip trajectory -------------------------------------------------------------------------------
+def _add_trajectory(sub: Any) -> None:
+    p = sub.add_parser(
+        "trajectory",
+        help="optimal open-loop flip trajectory (TPBVP of paper section 4)",
+        description=(
+            "Solve the section-4 TPBVP (Pontryagin; scipy solve_bvp) for a point-to-point flip, at "
+            "rest at both ends, and write trajectory.csv, trajectory.json and figures/ (open-loop "
+            "Figs. 3-9). Defaults: section 6-1. Angles accept pi expressions (pi, -pi/2, 2*pi)."),
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("--tf", type=parse_number, default=3.0, help="final time [s]")
+    p.add_argument("--start", type=_vector_of((3, 6), "--start"), default=[0.0] * 6,
+                   metavar="x,y,z[,phi,theta,psi]", help="start pose [m, rad], at rest")
+    p.add_argument("--end", type=_vector_of((3, 6), "--end"), default=[-3.0, 2.0, 1.0, 0.0, 0.0, 0.0],
+                   metavar="x,y,z[,phi,theta,psi]",
+                   help="end pose [m, rad], at rest; the flip is added to these angles")
+    p.add_argument("--flip", type=parse_number, default=math.pi, metavar="ANGLE",
+                   help="flip angle [rad] (pi: a flip; 2*pi: a full turn)")
+    p.add_argument("--axis", choices=("roll", "pitch"), default="roll", help="flip axis")
+    p.add_argument("--q", type=_vector_of((12,), "--q"), default=None, metavar="q1,...,q12",
+                   help="diagonal of Q (default: 1 x9, 10 x3, section 6-1)")
+    p.add_argument("--r", type=_vector_of((6,), "--r"), default=None, metavar="r1,...,r6",
+                   help="diagonal of R on (U, tau_B) (default: ones; reading tpbvp_control_weight)")
+    p.add_argument("--running-cost", choices=("absolute", "deviation_from_target"),
+                   default="absolute", help="reading tpbvp_running_cost: x^T Q x as printed, or "
+                   "(x - x_tf)^T Q (x - x_tf)")
+    p.add_argument("--tol", type=parse_number, default=1e-4, help="solve_bvp tolerance")
+    p.add_argument("--max-nodes", type=int, default=20000, help="solve_bvp node limit")
+    p.add_argument("--no-continuation", action="store_true",
+                   help="fail instead of continuing in the end attitude when a direct solve fails")
+    p.add_argument("--dt", type=parse_number, default=0.01, help="CSV sample step [s]")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    p.add_argument("--out", type=Path, default=Path("out/trajectory"), help="output folder")
+    p.add_argument("--force", action="store_true", help="overwrite files in a non-empty --out")
+    p.add_argument("--cache-dir", type=Path, default=None,
+                   help="derivation cache (default $VPFLIP_CACHE_DIR, else ~/.cache/vpflip)")
+    p.set_defaults(handler=_run_trajectory)
+
+
+def _run_trajectory(args: argparse.Namespace) -> int:
+    from vpflip.tpbvp import FlipProblem, solve_flip_trajectory
+
+    def pose(v: list[float]) -> tuple[list[float], list[float]]:
+        return v[:3], (v[3:6] if len(v) == 6 else [0.0, 0.0, 0.0])
+
+    sp, se = pose(args.start)
+    ep, ee = pose(args.end)
+    kwargs: dict[str, Any] = dict(tf=args.tf, start_position=sp, start_euler=se, end_position=ep,
+                                  end_euler=ee, flip_angle=args.flip, flip_axis=args.axis,
+                                  running_cost=args.running_cost)
+    if args.q is not None:
+        kwargs["Q"] = args.q
+    if args.r is not None:
+        kwargs["R"] = args.r
+    problem = FlipProblem(**kwargs)  # ValueError (exit 2) before anything is written
+    if not (math.isfinite(args.dt) and args.dt > 0):
+        raise ValueError(f"--dt [s] must be finite and > 0, got {args.dt!r}")
+    out = prepare_output_dir(args.out, force=args.force)
+    traj = solve_flip_trajectory(problem, tol=args.tol, max_nodes=args.max_nodes,
+                                 continuation=not args.no_continuation, cache_dir=args.cache_dir)
+    csv_path = traj.to_csv(out / "trajectory.csv", dt=args.dt, overwrite=True)
+    summary = traj.summary()
+    figures: dict[str, Path] = {}
+    if not args.no_figures:
+        figures = traj.save_figures(out / "figures", dt=args.dt, overwrite=True)
+    summary["files"] = {"csv": csv_path.name,
+                        "figures": [str(p.relative_to(out)) for p in figures.values()]}
+    (out / "trajectory.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    st = traj.stats
+    print(f"vpflip trajectory: converged in {st.iterations} iterations, {st.nodes} nodes, "
+          f"max residual {st.max_residual:.2e}, {st.wall_time_s:.2f} s"
+          f"{' (with continuation)' if st.used_continuation else ''}")
+    print(f"  cost {traj.cost:.6g}; final position error {summary['final_position_error_m']:.2e} m;"
+          f" thrust [{summary['min_thrust_N']:.3g}, {summary['peak_thrust_N']:.3g}] N")
+    print(f"  wrote {out}/trajectory.csv, trajectory.json" + (", figures/" if figures else ""))
+    return 0
+
+
+#: name -> function(subparsers) adding that subcommand. Later: reproduce, run, scenarios, show, bench.
+SUBCOMMANDS: dict[str, Callable[[Any], None]] = {
+    "trajectory": _add_trajectory,
+}
+
+# options whose value may start with '-' (e.g. "--end -3,2,1"): argparse would take it for an option
+_VALUE_OPTIONS = ("--start", "--end", "--flip", "--tf", "--q", "--r")
+
+
+def _join_negative_values(argv: Sequence[str]) -> list[str]:
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        if a in _VALUE_OPTIONS and i + 1 < len(argv) and argv[i + 1].startswith("-") \
+                and argv[i + 1] not in ("-h", "--help") and not argv[i + 1].startswith("--"):
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``vpflip`` parser with every registered subcommand."""
+    from vpflip import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="vpflip", description="Acrobatic flips of variable-pitch quadrotors (paper runs, "
+        "optimal trajectories, benchmarks). Exit codes: 0 ok, 1 run failed, 2 bad input.")
+    parser.add_argument("--version", action="version", version=f"vpflip {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    for add in SUBCOMMANDS.values():
+        add(sub)
+    return parser
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Entry point of ``vpflip``; returns the exit code (0 ok, 1 failure, 2 bad input)."""
+    from vpflip import _core
+
+    args_list = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    try:
+        args = parser.parse_args(_join_negative_values(args_list))
+    except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
+        return int(exc.code) if isinstance(exc.code, int) else 2
+    prog = f"vpflip {args.command}"
+    try:
+        return int(args.handler(args))
+    except (CliError, ValueError, FileExistsError) as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
+    except _core.SolverError as exc:
+        print(f"{prog}: failed: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
