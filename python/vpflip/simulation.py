@@ -72,7 +72,7 @@ def allocator_options(s: Scenario) -> _core.AllocatorOptions:
     o = _core.AllocatorOptions()
     o.yaw_law = _enum(_core.YawLaw, a["yaw_law"])
     o.mode = _enum(_core.AllocationMode, a["mode"])
-    o.w_yaw = a["w_yaw"]
+    o.yaw_weight = a["w_yaw"]
     return o
 
 
