@@ -73,7 +73,7 @@ test: cpp-test consumer-test py-test
 	@echo "all tests passed"
 
 demo: install
-	MPLBACKEND=Agg $(PY) examples/demo.py --out out/demo
+	MPLBACKEND=Agg $(PY) examples/demo.py --out out/demo-$$(date +%Y%m%d-%H%M%S)
 
 bench: deps
 	cmake -S . -B $(BUILD)/bench -G Ninja -DVPFLIP_BUILD_BENCH=ON -DCMAKE_BUILD_TYPE=Release

@@ -1,8 +1,11 @@
-"""Demo of the foundation layers: hover and a step response of the eq. 6 model.
+"""vpflip demo: the paper's three runs, plus a hover and a step response of the eq. 6 model.
 
-A simple cascaded PD controller (not the paper's; the paper's controllers come with the
-regulation and tracking runs) drives vpflip.EulerModel with a fixed-step RK4 loop. Prints what
-it measured and writes the trajectories to CSV files in --out (never overwriting).
+1. A simple cascaded PD controller (not the paper's) drives vpflip.EulerModel with a
+   fixed-step RK4 loop from Python: hover and a step response.
+2. The paper's runs, each one call into the compiled core: `regulation-geometric`,
+   `regulation-gpgv` (section 6-2) and `tracking` (section 6-1, with its TPBVP). Their
+   metrics are printed next to the paper's reported numbers and their files (metrics.json,
+   trajectory.csv, figures/) are written into --out, which must not exist yet.
 """
 
 from __future__ import annotations
@@ -70,7 +73,8 @@ def write_csv(path: Path, t: np.ndarray, xs: np.ndarray, us: np.ndarray) -> None
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=None, help="folder for the CSV files (optional)")
+    ap.add_argument("--out", type=Path, default=None, help="folder for the runs' files; must not exist yet")
+    ap.add_argument("--quick", action="store_true", help="skip the paper's runs")
     ap.add_argument("--dt", type=float, default=1e-3, help="step size [s] (default 1e-3)")
     args = ap.parse_args(argv)
     if not args.dt > 0:
@@ -99,11 +103,38 @@ def main(argv: list[str] | None = None) -> int:
           f"thrust {us2[:, 0].min():.3f}..{us2[:, 0].max():.3f} N")
 
     if args.out is not None:
-        args.out.mkdir(parents=True, exist_ok=True)
+        if args.out.exists():
+            print(f"error: {args.out} exists; choose a new folder", file=sys.stderr)
+            return 2
+        args.out.mkdir(parents=True)
         write_csv(args.out / "hover.csv", t, xs, us)
         write_csv(args.out / "step.csv", t2, xs2, us2)
         print(f"wrote {args.out / 'hover.csv'} and {args.out / 'step.csv'}")
-    return 0
+    if args.quick:
+        return 0
+
+    from vpflip.simulation import simulate
+
+    paper = {"regulation-geometric": (14.4, "-pi"), "regulation-gpgv": (4.4, "+pi"), "tracking": (45.0, "pi")}
+    print("\nthe paper's runs (final position error in mm, final roll in rad):")
+    print(f"{'run':22s} {'vpflip mm':>10s} {'paper mm':>9s} {'roll':>8s} {'paper':>6s} "
+          f"{'sat. frac':>9s} {'blade sign change s':>20s} {'loop ms':>8s}")
+    failed = False
+    for name, (paper_mm, paper_roll) in paper.items():
+        run = simulate(name, out=None if args.out is None else args.out / name)
+        m = run.metrics
+        if not run.ok:
+            failed = True
+            print(f"{name}: FAILED: {run.message}")
+            continue
+        sign = m["blade_sign_change_time_s"]
+        print(f"{name:22s} {m['final_position_error_m'] * 1e3:10.1f} {paper_mm:9.1f} "
+              f"{m['final_euler_rad'][0]:8.3f} {paper_roll:>6s} {m['blade_saturation_fraction']:9.4f} "
+              f"{'-' if sign is None else f'{sign:.3f}':>20s} {m['wall_time_s'] * 1e3:8.1f}")
+    print("paper: blade sign change at about 2.3 s in the tracking run")
+    if args.out is not None:
+        print(f"files in {args.out}/<run>/ (metrics.json, trajectory.csv, figures/*.png)")
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -141,3 +141,79 @@ def regulation_figures(run: "RunResult", folder: str | Path) -> list[Path]:
     ax.set_title(f"{name}: error function, eq. 28 (Fig. 19)")
     out.append(_save(fig, d / "fig19_psi.png"))
     return out
+
+
+def tracking_figures(run: "RunResult", folder: str | Path) -> list[Path]:
+    """Figs. 3-11 of the SDDRE tracking run: states with the reference, velocities, 3D path,
+    thrust, torques, the tracking error (Fig. 10) and the blade angles (Fig. 11)."""
+    plt = _plt()
+    d = Path(folder)
+    d.mkdir(parents=True, exist_ok=True)
+    log, s = run.log, run.scenario
+    t, x, ref = log["t"], log["x"], log["reference"]
+    name = s.name
+    out = []
+
+    def with_ref(cols, labels, ylabel, title, fname):
+        fig, ax = plt.subplots(figsize=(7, 3.6))
+        for k, (c, lab) in enumerate(zip(cols, labels)):
+            ax.plot(t, x[:, c], color=f"C{k}", label=lab)
+            ax.plot(t, ref[:, c], color=f"C{k}", ls="--", lw=0.9)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        ax.set_title(f"{name}: {title}; dashed: reference")
+        out.append(_save(fig, d / fname))
+
+    with_ref([0, 1, 2], ["x", "y", "z"], "position [m]", "positions (Fig. 3)", "fig03_position.png")
+    with_ref([3, 4, 5], ["phi", "theta", "psi"], "Euler angles [rad]", "orientation (Fig. 4)", "fig04_orientation.png")
+    with_ref([6, 7, 8], ["dx", "dy", "dz"], "velocity [m/s]", "linear velocities (Fig. 5)", "fig05_velocity.png")
+    with_ref([9, 10, 11], ["dphi", "dtheta", "dpsi"], "Euler rates [rad/s]", "angular velocities (Fig. 6)", "fig06_rates.png")
+
+    fig = plt.figure(figsize=(6.5, 5.5))
+    ax = fig.add_subplot(projection="3d")
+    Rs = np.array([_euler_R(e) for e in x[:, 3:6]])
+    ax.plot(ref[:, 0], ref[:, 1], ref[:, 2], "k--", lw=0.8, label="reference")
+    draw_path_3d(ax, x, Rs, arm=s["vehicle"]["arm_length"] * 1.5, target=s["target"]["position"], label="tracked")
+    ax.legend(fontsize=8)
+    ax.set_title(f"{name}: path and body (Fig. 7)")
+    out.append(_save(fig, d / "fig07_path3d.png"))
+
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    ax.plot(t, log["wrench_cmd"][:, 0], color="0.6", lw=0.8, label="commanded")
+    ax.plot(t, log["wrench_applied"][:, 0], color="C0", label="applied")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("T_B [N]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"{name}: total thrust (Fig. 8)")
+    out.append(_save(fig, d / "fig08_thrust.png"))
+
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    _lines(ax, t, log["wrench_applied"][:, 1:4], ["tau_phi", "tau_theta", "tau_psi"], "applied torque [N m]")
+    ax.set_title(f"{name}: input torques (Fig. 9)")
+    out.append(_save(fig, d / "fig09_torques.png"))
+
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    err = x[:, 0:3] - ref[:, 0:3]
+    _lines(ax, t, err * 1e3, ["e_x", "e_y", "e_z"], "position error [mm]")
+    ax.plot(t, np.linalg.norm(err, axis=1) * 1e3, "k", lw=1.0, label="|e|")
+    ax.legend(fontsize=8)
+    ax.set_title(f"{name}: tracking error (Fig. 10)")
+    out.append(_save(fig, d / "fig10_tracking_error.png"))
+
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    _lines(ax, t, log["alpha"], [f"alpha{i + 1}" for i in range(4)], "blade angle [rad]")
+    v = s["vehicle"]
+    for lim in (v["alpha_min"], v["alpha_max"]):
+        ax.axhline(lim, color="k", ls="--", lw=0.7)
+    ax.set_title(f"{name}: blade angles (Fig. 11); dashed: saturation")
+    out.append(_save(fig, d / "fig11_blades.png"))
+    return out
+
+
+def _euler_R(e: np.ndarray) -> np.ndarray:
+    from vpflip import _core
+
+    return _core.so3.from_euler_zyx(*e)

@@ -133,6 +133,33 @@ SCHEMA: dict[str, dict[str, Key]] = {
                    check=_all_nonneg, allowed="all >= 0"),
         "R_o": Key("vector", [1.0, 1.0, 1.0], "diagonal of R_o (3)", length=3, check=_all_pos, allowed="all > 0"),
     },
+    "trajectory": {
+        "tf": Key("float", 3.0, "final time of the optimal flip (section 6-1) [s]", check=_pos, allowed="> 0"),
+        "start_euler": Key("vector", [0.0, 0.0, 0.0], "xi2(0) [rad] (the start position is simulation.initial_position)", length=3),
+        "end_euler": Key("vector", [0.0, 0.0, 0.0], "xi2(tf) before the flip is added [rad] (the end position is target.position)", length=3),
+        "flip_angle": Key("angle", PI, "flip added to end_euler about flip_axis [rad]"),
+        "flip_axis": Key("str", "roll", "axis of the flip", choices=("roll", "pitch")),
+        "Q": Key("vector", [1.0] * 9 + [10.0] * 3, "diagonal of the TPBVP state weight Q (12)", length=12,
+                 check=_all_nonneg, allowed="all >= 0"),
+        "R": Key("vector", [1.0] * 6, "diagonal of the TPBVP control weight R (6); reading 'tpbvp_control_weight'",
+                 length=6, check=_all_pos, allowed="all > 0"),
+        "running_cost": Key("str", "absolute", "reading 'tpbvp_running_cost': x^T Q x as printed, or the deviation from the target",
+                            choices=("absolute", "deviation_from_target")),
+        "tol": Key("float", 1e-4, "solve_bvp tolerance", check=_pos, allowed="> 0"),
+    },
+    "tracking": {
+        "Q_t": Key("float", 10000.0, "translation output weight Q_t = value * I3 (section 6-1)", check=_pos, allowed="> 0"),
+        "R_t": Key("float", 0.1, "translation input weight R_t = value * I3", check=_pos, allowed="> 0"),
+        "F_t": Key("float", 1.0, "translation final weight F_t = value * I3", check=_nonneg, allowed=">= 0"),
+        "Q_o": Key("float", 1000.0, "attitude output weight Q_o = value * I3", check=_pos, allowed="> 0"),
+        "R_o": Key("float", 0.1, "attitude input weight R_o = value * I3", check=_pos, allowed="> 0"),
+        "F_o": Key("float", 1.0, "attitude final weight F_o = value * I3", check=_nonneg, allowed=">= 0"),
+        "sweep": Key("str", "cvodes_bdf", "backward sweep of eqs. 48-49: CVODES BDF or fixed-step RK4",
+                     choices=("cvodes_bdf", "rk4")),
+        "attitude_input_matrix": Key("str", "current_state",
+                                     "reading 'sddre_attitude_input_matrix': B_o at the current or the reference state in eq. 44",
+                                     choices=("current_state", "reference")),
+    },
     "readings": {
         "q_t": Key("str", "drop_stray_2",
                    "Q_t = diag[5_1x3, 2, 5_1x3] has 7 entries: drop the 2, or 5,5,5,2,5,5, or 5,5,5,2,2,2",
@@ -255,6 +282,10 @@ def _cross_check(s: dict[str, dict[str, Any]]) -> None:
     sim, flip = s["simulation"], s["flip"]
     if sim["dt"] > sim["t_final"]:
         raise ScenarioError(f"simulation.dt = {sim['dt']} must be <= simulation.t_final = {sim['t_final']}")
+    if s["scenario"]["kind"] == "tracking" and sim["t_final"] > s["trajectory"]["tf"] + 1e-12:
+        raise ScenarioError(
+            f"simulation.t_final = {sim['t_final']} must be <= trajectory.tf = {s['trajectory']['tf']} (the reference ends there)"
+        )
     if flip["enabled"] and s["scenario"]["kind"] == "regulation":
         if not flip["t2"] > flip["t1"]:
             raise ScenarioError(f"flip.t2 = {flip['t2']} must be > flip.t1 = {flip['t1']}")

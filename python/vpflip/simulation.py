@@ -6,6 +6,7 @@ import csv
 import io
 import json
 import math
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -113,6 +114,7 @@ class RunResult:
     ok: bool
     message: str = ""
     figures: list[Path] = field(default_factory=list)
+    trajectory: Any = None  # the TPBVP reference of a tracking run
 
     @property
     def t(self) -> np.ndarray:
@@ -134,7 +136,8 @@ class RunResult:
         if figures:
             from vpflip import figures as figs
 
-            self.figures = figs.regulation_figures(self, d / "figures")
+            self.figures = (figs.tracking_figures(self, d / "figures")
+                            if "reference" in self.log else figs.regulation_figures(self, d / "figures"))
         atomic_write_text(d / "metrics.json", json.dumps(_jsonable(self.metrics), indent=2) + "\n")
         return d
 
@@ -192,7 +195,7 @@ def compute_metrics(s: Scenario, log: dict[str, np.ndarray], *, wall_time_s: flo
     }
     if so3_plant:
         m["final_euler_from_R_rad"] = _core.so3.to_euler_zyx(_core.so3.project(R_last)).tolist()
-    if s["scenario"]["controller"] == "geometric":
+    if s["scenario"]["kind"] == "regulation" and s["scenario"]["controller"] == "geometric":
         m["final_psi"] = float(log["psi"][-1])
     m["readings"] = readings_used(s)
     m["scenario"] = s.data
@@ -212,6 +215,8 @@ def trajectory_csv(log: dict[str, np.ndarray], *, so3: bool) -> str:
     cols += [(f"sat{i + 1}", log["saturated"][:, i]) for i in range(4)]
     cols += [(f"{n}_des", log["euler_des"][:, i]) for i, n in enumerate(("phi", "theta", "psi"))]
     cols += [("psi_error", log["psi"]), ("det_R", log["det_R"]), ("care_status", log["care_status"])]
+    if "reference" in log:
+        cols += [(f"{n}_ref", log["reference"][:, i]) for i, n in enumerate(_core.STATE_NAMES[:6])]
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow([c[0] for c in cols])
@@ -221,29 +226,111 @@ def trajectory_csv(log: dict[str, np.ndarray], *, so3: bool) -> str:
     return buf.getvalue()
 
 
+def flip_trajectory_for(s: Scenario):
+    """The TPBVP reference (section 4) a tracking scenario asks for."""
+    from vpflip.tpbvp import solve_flip_trajectory
+
+    tr, sim = s["trajectory"], s["simulation"]
+    return solve_flip_trajectory(
+        tf=tr["tf"], start_position=sim["initial_position"], start_euler=tr["start_euler"],
+        end_position=s["target"]["position"], end_euler=tr["end_euler"],
+        flip_angle=tr["flip_angle"], flip_axis=tr["flip_axis"], Q=np.diag(tr["Q"]),
+        R=np.diag(tr["R"]), running_cost=tr["running_cost"], params=params_from_scenario(s),
+        tol=tr["tol"])
+
+
+def tracker_config(s: Scenario) -> _core.SddreTrackerConfig:
+    tk, r = s["tracking"], s["readings"]
+    I3 = np.eye(3)
+    c = _core.SddreTrackerConfig()
+    c.translation_weights = _core.TrackingWeights(Q=tk["Q_t"] * I3, R=tk["R_t"] * I3, F=tk["F_t"] * I3)
+    c.attitude_weights = _core.TrackingWeights(Q=tk["Q_o"] * I3, R=tk["R_o"] * I3, F=tk["F_o"] * I3)
+    sweep = c.sweep
+    sweep.method = _enum(_core.DreMethod, tk["sweep"])
+    c.sweep = sweep
+    c.drag = _enum(_core.TranslationDragReading, r["translation_drag"])
+    c.input = _enum(_core.TranslationInputReading, r["translation_input"])
+    c.attitude_input_matrix = _enum(_core.AttitudeInputMatrixReading, tk["attitude_input_matrix"])
+    return c
+
+
+def simulate_tracking(scenario: Scenario | str | Path, times: np.ndarray, states: np.ndarray, *,
+                      reference_info: dict[str, Any] | None = None) -> RunResult:
+    """SDDRE tracking (section 5) of a reference given as arrays: times (N,), states (N, 12).
+
+    The backward sweeps run along the reference, then the forward loop with allocation and
+    saturation. The scenario supplies the vehicle, weights, allocation and step size.
+    """
+    s = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    params = params_from_scenario(s)
+    times = np.asarray(times, dtype=float)
+    states = np.asarray(states, dtype=float)
+    ref = _core.ReferenceTrajectory(times=times, states=states)
+    t0 = time.perf_counter()
+    tracker = _core.SddreTracker(params=params, reference=ref, config=tracker_config(s))
+    sweep_s = time.perf_counter() - t0
+    cfg = sim_config(s)
+    x0 = states[0].copy()
+    cfg.x0 = x0
+    cfg.R0 = _core.so3.from_euler_zyx(*x0[3:6])
+    cfg.t_final = min(cfg.t_final, float(times[-1] - times[0]))
+    raw = _core.run_tracking(params=params, tracker=tracker, allocator_options=allocator_options(s),
+                             sim_config=cfg)
+    result = _result_from_raw(s, raw, so3_plant=s["simulation"]["plant"] != "euler")
+    m = result.metrics
+    err = np.linalg.norm(result.log["x"][:, 0:3] - result.log["reference"][:, 0:3], axis=1)
+    m["tracking_error_initial_m"] = float(err[0])
+    m["tracking_error_final_m"] = float(err[-1])
+    m["tracking_error_max_m"] = float(err.max())
+    m["sweep_time_s"] = sweep_s
+    m["readings"].update({
+        "sddre_attitude_input_matrix": s["tracking"]["attitude_input_matrix"],
+        "tpbvp_running_cost": s["trajectory"]["running_cost"],
+        "tpbvp_control_weight": {"R_diagonal": s["trajectory"]["R"]},
+        "tpbvp_boundary_conditions": "states fixed at both ends, co-states free",
+    })
+    if reference_info:
+        m["reference"] = reference_info
+    return result
+
+
+def _result_from_raw(s: Scenario, raw: dict[str, Any], *, so3_plant: bool) -> RunResult:
+    steps_run = int(raw["steps_run"])
+    log = {k: np.asarray(v)[:steps_run] for k, v in raw["log"].items()}
+    metrics = compute_metrics(s, log, wall_time_s=float(raw["wall_time_s"]), so3_plant=so3_plant)
+    metrics["ok"] = bool(raw["ok"])
+    metrics["failure"] = raw["message"] or None
+    return RunResult(scenario=s, log=log, metrics=metrics, ok=bool(raw["ok"]), message=raw["message"])
+
+
 def simulate(scenario: Scenario | str | Path, *, out: str | Path | None = None,
              force: bool = False, figures: bool = True) -> RunResult:
-    """Run a scenario in one call. With `out`, also write its files there.
+    """Run a scenario in one call (for tracking: the TPBVP, both sweeps and the forward run).
+    With `out`, also write its files there.
 
     Raises ValueError (ScenarioError) for bad input before anything runs; a run that fails
     (diverged, solver failure) returns ok=False with the reason in `message`.
     """
     s = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     kind = s["scenario"]["kind"]
-    if kind != "regulation":
-        raise NotImplementedError(f"scenario kind {kind!r} is not available yet")
-    params = params_from_scenario(s)
-    controller = _enum(_core.RegulationController, s["scenario"]["controller"])
-    raw = _core.run_regulation(params=params, controller=controller,
-                               control_config=regulation_config(s),
-                               allocator_options=allocator_options(s), sim_config=sim_config(s))
-    steps_run = int(raw["steps_run"])
-    log = {k: np.asarray(v)[:steps_run] for k, v in raw["log"].items()}
-    so3_plant = s["simulation"]["plant"] != "euler"
-    metrics = compute_metrics(s, log, wall_time_s=float(raw["wall_time_s"]), so3_plant=so3_plant)
-    metrics["ok"] = bool(raw["ok"])
-    metrics["failure"] = raw["message"] or None
-    result = RunResult(scenario=s, log=log, metrics=metrics, ok=bool(raw["ok"]), message=raw["message"])
+    if kind == "tracking":
+        t0 = time.perf_counter()
+        traj = flip_trajectory_for(s)
+        tpbvp_s = time.perf_counter() - t0
+        dt = s["simulation"]["dt"]
+        n = int(round(s["trajectory"]["tf"] / dt))
+        times = np.linspace(0.0, s["trajectory"]["tf"], n + 1)
+        result = simulate_tracking(s, times, traj.states(times),
+                                   reference_info={"source": "tpbvp", "cost": float(traj.cost),
+                                                   "solve_time_s": tpbvp_s})
+        result.trajectory = traj
+    else:
+        params = params_from_scenario(s)
+        controller = _enum(_core.RegulationController, s["scenario"]["controller"])
+        raw = _core.run_regulation(params=params, controller=controller,
+                                   control_config=regulation_config(s),
+                                   allocator_options=allocator_options(s), sim_config=sim_config(s))
+        result = _result_from_raw(s, raw, so3_plant=s["simulation"]["plant"] != "euler")
     if out is not None:
         result.save(out, force=force, figures=figures)
     return result

@@ -1,0 +1,6 @@
+# Google Benchmark suite (Debian's libbenchmark-dev). Every bench/*.cpp is one part of
+# vpflip_bench; run it with `make bench` or build/<dir>/bench/vpflip_bench.
+find_package(benchmark REQUIRED)
+file(GLOB VPFLIP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(vpflip_bench ${VPFLIP_BENCH_SOURCES})
+target_link_libraries(vpflip_bench PRIVATE vpflip::core benchmark::benchmark_main)

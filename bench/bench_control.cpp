@@ -1,0 +1,114 @@
+// Latency of the regulation control step and of a whole regulation run (issue: geometric SDRE).
+// The geometric step is what a 1 kHz flight loop does: LQR, R_d, e_R, the SDC pair, the CARE
+// and the allocation. Inputs vary along a flip-like path so warm starts see realistic changes.
+#include <benchmark/benchmark.h>
+#include <vpflip/allocation.hpp>
+#include <vpflip/control/regulation.hpp>
+#include <vpflip/sim.hpp>
+#include <vpflip/so3.hpp>
+
+#include <cmath>
+#include <vector>
+
+using namespace vpflip;
+
+namespace {
+
+struct FlipSample {
+  State x;
+  Mat3 R;
+};
+
+/// A roll sweep through a flip with rates, 1 ms apart.
+std::vector<FlipSample> flip_path(int n) {
+  std::vector<FlipSample> path(n);
+  for (int k = 0; k < n; ++k) {
+    const double t = 1.0 + 1e-3 * (k % 1000);
+    State x = State::Zero();
+    x(kX) = -0.5 * t;
+    x(kY) = 0.3 * t;
+    x(kPhi) = -M_PI * (t - 1.0);
+    x(kTheta) = 0.05 * std::sin(3 * t);
+    x(kDPhi) = -M_PI;
+    x(kDTheta) = 0.15 * std::cos(3 * t);
+    path[k] = {x, so3::from_euler_zyx(x.segment<3>(kEuler))};
+  }
+  return path;
+}
+
+control::RegulationConfig paper_config() {
+  control::RegulationConfig c;
+  c.target_position = Vec3(-3.0, 2.0, 1.0);
+  return c;
+}
+
+}  // namespace
+
+static void BM_GeometricControlStep(benchmark::State& state) {
+  const auto p = QuadrotorParams::paper();
+  control::GeometricSdreController ctrl(p, paper_config());
+  const VariablePitchAllocator alloc(p);
+  const auto path = flip_path(1000);
+  control::ControlOutput out;
+  AllocationResult a;
+  RotorVec ct = alloc.hover_ct();
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const FlipSample& s = path[k];
+    ctrl.update(1.0 + 1e-3 * static_cast<double>(k), s.x, s.R, s.x.segment<3>(kEulerRate), out);
+    alloc.allocate(out.wrench, ct, a);
+    ct = a.ct;
+    benchmark::DoNotOptimize(a.applied);
+    k = (k + 1) % path.size();
+  }
+}
+BENCHMARK(BM_GeometricControlStep);
+
+static void BM_GpgvControlStep(benchmark::State& state) {
+  const auto p = QuadrotorParams::paper();
+  control::GpgvController ctrl(p, paper_config());
+  const VariablePitchAllocator alloc(p);
+  const auto path = flip_path(1000);
+  control::ControlOutput out;
+  AllocationResult a;
+  RotorVec ct = alloc.hover_ct();
+  std::size_t k = 0;
+  for (auto _ : state) {
+    ctrl.update(1.0 + 1e-3 * static_cast<double>(k), path[k].x, out);
+    alloc.allocate(out.wrench, ct, a);
+    ct = a.ct;
+    benchmark::DoNotOptimize(a.applied);
+    k = (k + 1) % path.size();
+  }
+}
+BENCHMARK(BM_GpgvControlStep);
+
+static void BM_Allocation(benchmark::State& state) {
+  const auto p = QuadrotorParams::paper();
+  const VariablePitchAllocator alloc(p);
+  AllocationResult a;
+  RotorVec ct = alloc.hover_ct();
+  Wrench w;
+  w << p.weight(), 0.01, -0.02, 0.005;
+  for (auto _ : state) {
+    alloc.allocate(w, ct, a);
+    ct = a.ct;
+    benchmark::DoNotOptimize(a.applied);
+  }
+}
+BENCHMARK(BM_Allocation);
+
+static void BM_RegulationRun6s(benchmark::State& state) {
+  const auto p = QuadrotorParams::paper();
+  const auto c = paper_config();
+  sim::SimConfig cfg;
+  const auto controller = state.range(0) == 0 ? sim::RegulationController::kGeometric
+                                              : sim::RegulationController::kGpgv;
+  cfg.plant = state.range(0) == 0 ? sim::PlantModel::kPaperEq7 : sim::PlantModel::kEuler;
+  for (auto _ : state) {
+    auto r = sim::run_regulation(p, controller, c, AllocatorOptions{}, cfg);
+    if (!r.ok) state.SkipWithError(r.message.c_str());
+    benchmark::DoNotOptimize(r.log.x.data());
+  }
+}
+BENCHMARK(BM_RegulationRun6s)->Arg(0)->Arg(1)->ArgNames({"gpgv"})->Unit(benchmark::kMillisecond);

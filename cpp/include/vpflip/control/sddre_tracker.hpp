@@ -1,0 +1,103 @@
+#pragma once
+/// @file sddre_tracker.hpp
+/// SDDRE tracking controller of paper section 5: two 6-state subsystems (translation with three
+/// virtual inputs, attitude with the three torques), each with a gain schedule K(t), s(t) from
+/// the backward sweep of eqs. 48-51 (dre.hpp) along a reference trajectory, and the control
+/// law of eq. 44, u = -R^-1 B(x)^T (K(t) x + s(t)):
+///  - translation: x_t = [xi1; xi1dot], B_t of eq. 22 (constant): the virtual input U [m/s^2],
+///    turned into the total thrust by eq. 40, T_B = m R_ZYX,3(xi2) . (U + g e3), with xi2 the
+///    current Euler angles;
+///  - attitude: x_o = [xi2; xi2dot], B_o(x) = [0; J^-1(xi2)] of eq. 23: tau_B [N m] (the
+///    generalized torque of eq. 4, the input of the eq. 6 model).
+/// PX4 style: the constructor does all the work that allocates (it may run both sweeps);
+/// update() is const, allocation-free and writes a fixed-size output.
+
+#include <vpflip/dre.hpp>
+#include <vpflip/model.hpp>
+#include <vpflip/params.hpp>
+#include <vpflip/reference.hpp>
+#include <vpflip/types.hpp>
+
+namespace vpflip::control {
+
+/// Reading "sddre_attitude_input_matrix": the state at which eq. 44 evaluates B_o(x) for the
+/// attitude law.
+enum class AttitudeInputMatrixReading {
+  /// B_o(x(t)) at the current (measured) state, as eq. 44 writes B(x(t)). Default.
+  kCurrentState,
+  /// B_o(x_ref(t)), the matrix the backward sweep used for K(t) and s(t).
+  kReference,
+};
+
+/// Configuration of SddreTracker. The weights and sweep options are used when the tracker runs
+/// the sweeps itself; the readings always apply.
+struct SddreTrackerConfig {
+  TrackingWeights translation = TrackingWeights::translation_paper();  ///< Q_t, R_t, F_t (6-1)
+  TrackingWeights attitude = TrackingWeights::attitude_paper();        ///< Q_o, R_o, F_o (6-1)
+  DreOptions sweep;  ///< options of both backward sweeps
+  TranslationDragReading drag = TranslationDragReading::kMinusDOverM;         ///< A_t of eq. 22
+  TranslationInputReading input = TranslationInputReading::kAcceleration;     ///< B_t of eq. 22
+  AttitudeInputMatrixReading attitude_input_matrix = AttitudeInputMatrixReading::kCurrentState;
+};
+
+/// Output of one SddreTracker::update().
+struct SddreTrackerOutput {
+  /// Commanded wrench (T_B [N], tau_phi, tau_theta, tau_psi [N m]) before allocation.
+  Wrench wrench = Wrench::Zero();
+  /// Translational virtual input u_t of eq. 44 (U of eq. 40) [m/s^2].
+  Vec3 U = Vec3::Zero();
+  /// Attitude input u_o of eq. 44, the torque tau_B [N m] (same as wrench.tail<3>()).
+  Vec3 tau = Vec3::Zero();
+  /// The reference x_ref(t) (eq. 5 order).
+  State reference = State::Zero();
+  /// Output errors y - r of section 5: xi1 - xi1_ref [m] and xi2 - xi2_ref [rad].
+  Vec3 position_error = Vec3::Zero();
+  Vec3 euler_error = Vec3::Zero();
+};
+
+class SddreTracker {
+ public:
+  static constexpr int kSubsystemDim = kDreStateDim;  ///< 6
+  static constexpr int kInputDim = kDreInputDim;      ///< 3 per subsystem
+
+  /// Runs both backward sweeps (translation and attitude, eqs. 48-51) along `reference` with
+  /// config's weights and options. Throws InvalidArgument / SolverError as riccati_sweep does.
+  SddreTracker(const QuadrotorParams& params, const ReferenceTrajectory& reference,
+               const SddreTrackerConfig& config = {});
+
+  /// Uses gain schedules computed beforehand (e.g. once for many forward runs). Their R weights
+  /// are used in eq. 44. Throws InvalidArgument when a schedule is of the wrong subsystem, when
+  /// the two horizons differ (t_0 or t_f mismatch), or when the reference does not cover them
+  /// (the reference's t_f must equal the schedules' t_f).
+  SddreTracker(const QuadrotorParams& params, const ReferenceTrajectory& reference,
+               GainSchedule translation, GainSchedule attitude,
+               const SddreTrackerConfig& config = {});
+
+  /// Eq. 44 for both subsystems and eq. 40 for the thrust.
+  /// @param t time [s] in [t_initial, t_final] (InvalidArgument outside)
+  /// @param x current state, eq. 5 order [m, rad, m/s, rad/s] (InvalidArgument when not finite)
+  /// @param out commanded wrench, U, tau, reference and errors. Allocation-free.
+  void update(double t, const State& x, SddreTrackerOutput& out) const;
+
+  double t_initial() const { return translation_.t_initial(); }  ///< [s]
+  double t_final() const { return translation_.t_final(); }      ///< [s]
+  const ReferenceTrajectory& reference() const { return reference_; }
+  const GainSchedule& translation_schedule() const { return translation_; }
+  const GainSchedule& attitude_schedule() const { return attitude_; }
+  const SddreTrackerConfig& config() const { return config_; }
+  const QuadrotorParams& params() const { return params_; }
+
+ private:
+  void check_and_prepare();
+
+  QuadrotorParams params_;
+  SddreTrackerConfig config_;
+  ReferenceTrajectory reference_;
+  GainSchedule translation_;
+  GainSchedule attitude_;
+  Mat36 gain_t_;        // R_t^-1 B_t^T (constant)
+  Mat3 accel_from_u_;   // lower block of B_t: commanded acceleration = accel_from_u_ * u_t
+  Mat3 R_o_inv_;        // R_o^-1
+};
+
+}  // namespace vpflip::control
