@@ -51,7 +51,7 @@ install: deps venv
 	  -Cbuild-dir=$(BUILD)/wheel .
 
 cpp: deps
-	cmake -S . -B $(CPP_BUILD) -G Ninja -DVPFLIP_BUILD_TESTS=ON -DCMAKE_BUILD_TYPE=Release
+	cmake -S . -B $(CPP_BUILD) -G Ninja -DVPFLIP_BUILD_TESTS=ON -DVPFLIP_BUILD_BENCH=ON -DCMAKE_BUILD_TYPE=Release
 	cmake --build $(CPP_BUILD) -j $(JOBS)
 
 cpp-test: cpp

@@ -20,6 +20,7 @@
 #include <vpflip/reference.hpp>
 
 #include <benchmark/benchmark.h>
+#include <vpflip/sim.hpp>
 
 #include <cmath>
 
@@ -163,6 +164,23 @@ void BM_SddreTrackerUpdate(benchmark::State& state) {
   }
 }
 
+/// The forward 3 s tracking run at 1 kHz (eq. 44 + eq. 40 + allocation + eq. 6 plant), with
+/// the sweeps done beforehand (in the tracker's constructor).
+void BM_TrackingRun3s(benchmark::State& state) {
+  const auto params = vpflip::QuadrotorParams::paper();
+  const vpflip::control::SddreTracker tr(params, flip_reference());
+  vpflip::sim::SimConfig cfg;
+  cfg.plant = vpflip::sim::PlantModel::kEuler;
+  cfg.t_final = 3.0;
+  cfg.x0 = flip_reference().evaluate(0.0);
+  for (auto _ : state) {
+    auto r = vpflip::sim::run_tracking(params, tr, vpflip::AllocatorOptions{}, cfg);
+    if (!r.ok) state.SkipWithError(r.message.c_str());
+    benchmark::DoNotOptimize(r.log.x.data());
+  }
+}
+
+BENCHMARK(BM_TrackingRun3s)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
 BENCHMARK(BM_DreSweepsBoth)->Unit(benchmark::kMillisecond)->Repetitions(10)->ReportAggregatesOnly(true);
 #define VPFLIP_DRE_SWEEP(name, sub, variant)                                   \
   BENCHMARK_CAPTURE(BM_DreSweep, name, DreSubsystem::sub, Variant::variant)   \

@@ -207,7 +207,7 @@ bool is_input_error(CareStatus status) noexcept {
 
 void CareOptions::validate() const {
   if (primary != CareMethod::kSign && primary != CareMethod::kDoubling) {
-    throw InvalidArgument(std::string("CareOptions.primary must be sign or doubling, got ") +
+    throw InvalidArgument(std::string("CareOptions.primary must be doubling or sign, got ") +
                           to_string(primary));
   }
   require_positive("CareOptions.residual_tolerance", residual_tolerance);
@@ -282,7 +282,8 @@ bool DenseLU<K>::compute(const Mat& A) noexcept {
 template <int K>
 void DenseLU<K>::solve_column(double* b) const noexcept {
   const double* a = lu_.data();
-  // P A = L U with the interchanges applied to whole rows: permute b first, then substitute.
+  // P A = L U with the interchanges applied to whole rows: permute b first, then substitute
+  // column by column (contiguous axpy loops).
   for (int k = 0; k < K; ++k) {
     if (piv_[k] != k) std::swap(b[k], b[piv_[k]]);
   }

@@ -50,31 +50,29 @@ void SimLog::resize(int n) {
 
 namespace {
 
-/// Advance R by the rate omega over h: the RK4 stage (Euclidean) or the group exponential.
-Mat3 advance(const Mat3& R, const Vec3& omega, double h, AttitudeIntegrator integ) {
-  return integ == AttitudeIntegrator::kRk4 ? Mat3(R + h * R * so3::hat(omega))
-                                           : so3::lie_step(R, omega, h);
-}
-
 /// One RK4 step of (x, R) with f(x, R, xdot, omega) giving the state derivative and the rate
 /// omega of Rdot = R hat(omega). The input is held (zero-order hold) by f's closure.
+/// kRk4: classical RK4 on the matrix ODE (stage k_i = R_i hat(w_i), R_{i+1} = R + c h k_i).
+/// kLieGroup: stages R exp(c h hat(w_i)) and the step R exp(h hat(w_bar)), w_bar the RK4 mean
+/// rate, so R never leaves SO(3).
 template <typename F>
 void rk4_step(const F& f, State& x, Mat3& R, double dt, AttitudeIntegrator integ) {
+  const bool lie = integ == AttitudeIntegrator::kLieGroup;
   State d1, d2, d3, d4;
   Vec3 w1, w2, w3, w4;
   f(x, R, d1, w1);
-  const Mat3 R2 = advance(R, w1, 0.5 * dt, integ);
+  const Mat3 R2 = lie ? so3::lie_step(R, w1, 0.5 * dt) : Mat3(R + 0.5 * dt * R * so3::hat(w1));
   f(x + 0.5 * dt * d1, R2, d2, w2);
-  const Mat3 R3 = advance(R, w2, 0.5 * dt, integ);
+  const Mat3 R3 = lie ? so3::lie_step(R, w2, 0.5 * dt) : Mat3(R + 0.5 * dt * R2 * so3::hat(w2));
   f(x + 0.5 * dt * d2, R3, d3, w3);
-  const Mat3 R4 = advance(R, w3, dt, integ);
+  const Mat3 R4 = lie ? so3::lie_step(R, w3, dt) : Mat3(R + dt * R3 * so3::hat(w3));
   f(x + dt * d3, R4, d4, w4);
   x += (dt / 6.0) * (d1 + 2.0 * d2 + 2.0 * d3 + d4);
-  if (integ == AttitudeIntegrator::kRk4) {
+  if (lie) {
+    R = so3::lie_step(R, (w1 + 2.0 * w2 + 2.0 * w3 + w4) / 6.0, dt);
+  } else {
     R += (dt / 6.0) * (R * so3::hat(w1) + 2.0 * R2 * so3::hat(w2) + 2.0 * R3 * so3::hat(w3) +
                        R4 * so3::hat(w4));
-  } else {
-    R = so3::lie_step(R, (w1 + 2.0 * w2 + 2.0 * w3 + w4) / 6.0, dt);
   }
 }
 

@@ -24,7 +24,7 @@ CareInput care_input(const py::object& A, const py::object& B, const py::object&
 
 void bind_riccati(py::module_& m) {
   py::enum_<CareMethod>(m, "CareMethod", "Algorithm of the CARE solver (riccati.hpp).")
-      .value("AUTO", CareMethod::kAuto, "warm Newton-Kleinman if possible, else sign, with fallbacks")
+      .value("AUTO", CareMethod::kAuto, "warm Newton-Kleinman if possible, else the primary cold method, with fallbacks")
       .value("SIGN", CareMethod::kSign, "matrix sign function of the Hamiltonian + Newton polishing")
       .value("DOUBLING", CareMethod::kDoubling, "structure-preserving doubling + Newton polishing")
       .value("NEWTON_KLEINMAN", CareMethod::kNewtonKleinman,

@@ -138,7 +138,7 @@ TEST(Care, DoubleIntegratorsMatchClosedForm) {
         << vpflip::to_string(m) << ": " << s.report().message;
     EXPECT_LT((s.X() - Xexact).norm(), 1e-13) << vpflip::to_string(m);
     EXPECT_LT((s.K() - Kexact).norm(), 1e-13) << vpflip::to_string(m);
-    EXPECT_EQ(s.report().method, m == CareMethod::kAuto ? CareMethod::kSign : m);
+    EXPECT_EQ(s.report().method, m == CareMethod::kAuto ? CareOptions().primary : m);
   }
 }
 
@@ -243,6 +243,39 @@ TEST(Care, WarmNewtonKleinmanAgreesWithColdSolveAlongAFlip) {
   EXPECT_LT(factorizations, 500);
 }
 
+TEST(Care, PlainNewtonKleinmanWithoutReuseGivesTheSameSolutions) {
+  const auto seq = flip_sequence(200);
+  CareOptions o;
+  o.reuse_factorization = false;
+  o.extrapolate_warm_start = false;
+  CareSolver plain(o);
+  CareSolver fast;
+  for (std::size_t k = 0; k < seq.size(); ++k) {
+    const auto& p = seq[k];
+    ASSERT_EQ(plain.solve(p.A, p.B, p.Q, p.R), CareStatus::kOk);
+    ASSERT_EQ(fast.solve(p.A, p.B, p.Q, p.R), CareStatus::kOk);
+    EXPECT_LE(rel_diff(fast.X(), plain.X()), 1e-11) << "step " << k;
+    if (k > 0) {
+      // Without reuse every Newton step factors the Lyapunov operator afresh.
+      EXPECT_EQ(plain.report().factorizations, plain.report().iterations) << "step " << k;
+      EXPECT_GE(plain.report().iterations, 1);
+    }
+  }
+}
+
+TEST(Care, ColdFallsBackToTheOtherMethodWhenThePrimaryFails) {
+  const auto p = paper_attitude_at(Vec3(1.2, 0.1, 0.3), Vec3(4.0, 0.3, -0.2));
+  CareOptions o;
+  o.primary = CareMethod::kDoubling;
+  o.max_doubling_iterations = 1;  // cannot converge in one doubling step
+  CareSolver s(o);
+  ASSERT_EQ(s.solve(p.A, p.B, p.Q, p.R), CareStatus::kOk) << s.report().message;
+  EXPECT_TRUE(s.report().fell_back);
+  EXPECT_EQ(s.report().first_failure, CareStatus::kNoConvergence);
+  EXPECT_EQ(s.report().method, CareMethod::kSign);
+  EXPECT_LE(residual_long_double(p, s.X()), 1e-12);
+}
+
 TEST(Care, NewtonKleinmanMethodNeedsAWarmStart) {
   const auto p = paper_attitude_at(Vec3(0.3, 0.2, 0.1), Vec3(1, 0, 0));
   CareSolver nk(with_method(CareMethod::kNewtonKleinman));
@@ -276,7 +309,7 @@ TEST(Care, NonStabilizingWarmStartFallsBackToColdMethod) {
   EXPECT_TRUE(s.report().warm_started);
   EXPECT_TRUE(s.report().fell_back);
   EXPECT_EQ(s.report().first_failure, CareStatus::kWarmStartNotStabilizing);
-  EXPECT_EQ(s.report().method, CareMethod::kSign);
+  EXPECT_EQ(s.report().method, CareOptions().primary);
   EXPECT_LT(max_closed_loop_real_part(p2, s.K()), 0.0);
   EXPECT_LE(residual_long_double(p2, s.X()), 1e-12);
 }
@@ -462,10 +495,10 @@ TEST(Care, ConvenienceFunctionThrowsSolverErrorWithTheReason) {
   } catch (const vpflip::SolverError& e) {
     EXPECT_NE(message_of(e).find("not stabilizable"), std::string::npos) << e.what();
   }
-  const auto sol = vpflip::care_solve(A.topLeftCorner<6, 6>() * 0 - Mat6::Identity(), B,
-                                      Mat6::Identity(), Mat3::Identity());
-  // A = -I is stable: X = I/2 solves -2X + Q = X G X? Not quite; check the gain relation.
-  EXPECT_LT((sol.K - B.transpose() * sol.X).norm(), 1e-14);
+  // A = -I is stable, so one input is enough (stabilizable); care_solve also returns the gain.
+  const auto sol = vpflip::care_solve(-Mat6::Identity(), B, Mat6::Identity(), Mat3::Identity());
+  EXPECT_EQ(sol.report.status, CareStatus::kOk);
+  EXPECT_LT((sol.K - B.transpose() * sol.X).norm(), 1e-14 * sol.K.norm());  // R = I
 }
 
 TEST(Care, OptionsAreValidated) {

@@ -61,12 +61,8 @@ def test_geometric_run_saturates_fewer_steps_than_gpgv(geometric, gpgv):
 
 
 def test_det_r_stays_one_with_rk4_and_with_the_lie_group_step(geometric):
-    # RK4 on Rdot = R hat(xi2dot) (eq. 7) drifts off SO(3) during the flip, where the roll rate
-    # peaks near 9 rad/s: measured 3.0e-7 at dt = 1 ms, 3.7e-8 at 0.5 ms (third order).
-    rk4 = geometric.metrics["max_abs_det_R_minus_1"]
-    assert rk4 <= 1e-6
-    half = simulate(load_scenario("regulation-geometric").with_overrides(**{"simulation.dt": 5e-4}))
-    assert half.metrics["max_abs_det_R_minus_1"] <= rk4 / 4
+    # RK4 on Rdot = R hat(xi2dot) (eq. 7): measured 1.3e-12 at dt = 1 ms, fifth-order steps.
+    assert geometric.metrics["max_abs_det_R_minus_1"] <= 1e-10
     lie = simulate(load_scenario("regulation-geometric").with_overrides(
         **{"simulation.attitude_integrator": "lie_group"}))
     assert lie.ok

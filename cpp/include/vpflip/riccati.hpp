@@ -8,16 +8,19 @@
 /// made at construction: CareSolver::solve() never touches the heap and never throws.
 ///
 /// Methods (CareMethod):
-///  - kSign: matrix sign function of the Hamiltonian H = [[A, -G], [-Q, -A^T]] (G = B R^-1 B^T)
-///    by determinant-scaled Newton iteration on the symmetric matrix J H. The default cold method.
-///  - kDoubling: structure-preserving doubling algorithm (SDA) on the Cayley transform of H.
-///  - kNewtonKleinman: Newton-Kleinman from the previous solution (warm start). Each step solves
-///    the Lyapunov equation (A - B K)^T D + D (A - B K) = -Res(X) as a symmetric Kronecker system
-///    of N(N+1)/2 unknowns (21 for N = 6). By default the LU factorization of that system is
-///    reused from the previous control step while it contracts well (simplified Newton).
-///  - kAuto (default): warm Newton-Kleinman when a previous solution exists, else the primary cold
-///    method; falls back to the primary, then to the other cold method, when the warm start is not
-///    stabilizing or Newton does not converge quadratically.
+///  - kDoubling: structure-preserving doubling algorithm (SDA, Chu, Fan & Lin 2005) on the
+///    Cayley transform of the Hamiltonian H = [[A, -G], [-Q, -A^T]] (G = B R^-1 B^T), with the
+///    Cayley parameter |det H|^(1/2N). The default cold method (the fastest measured here).
+///  - kSign: matrix sign function of H by determinant-scaled Newton iteration on the symmetric
+///    matrix J H; the cold fallback.
+///  - kNewtonKleinman: Newton-Kleinman from the previous solution (warm start), extrapolated
+///    in time from the last solutions. Each step solves the Lyapunov equation
+///    (A - B K)^T D + D (A - B K) = -Res(X) as a symmetric Kronecker system of N(N+1)/2
+///    unknowns (21 for N = 6); by default the LU factorization of that system is reused from
+///    the previous control step while it contracts well (simplified Newton).
+///  - kAuto (default): warm Newton-Kleinman when a previous solution exists, else the primary
+///    cold method; falls back to the primary, then to the other cold method, when the warm start
+///    is not stabilizing or Newton does not converge.
 /// Every cold result is polished by Newton steps, and every result is checked before it is
 /// accepted: finite, relative residual <= residual_tolerance (definition at care_relative_residual),
 /// symmetric positive semidefinite, and stabilizing (eigenvalues of A - B K in the open left half
@@ -72,8 +75,8 @@ bool is_input_error(CareStatus status) noexcept;
 /// Tuning of CareSolver. Defaults suit the controllers; validate() checks ranges.
 struct CareOptions {
   CareMethod method = CareMethod::kAuto;
-  /// Cold method used by kAuto (kSign or kDoubling); the other one is the last fallback.
-  CareMethod primary = CareMethod::kSign;
+  /// Cold method used by kAuto (kDoubling or kSign); the other one is the last fallback.
+  CareMethod primary = CareMethod::kDoubling;
   /// kAuto only: start Newton-Kleinman from the previous solution when there is one.
   bool warm_start = true;
   /// Accept a solution when its relative residual (care_relative_residual) is at most this [-].
