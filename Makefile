@@ -16,7 +16,7 @@ INSTALL_PREFIX := $(BUILD)/install
 CONSUMER_BUILD := $(BUILD)/consumer
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench clean
+.PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench clean stubs
 
 help:
 	@echo "make demo   - set up everything, then run the main job"
@@ -82,3 +82,11 @@ bench: deps
 
 clean:
 	rm -rf $(BUILD) $(VENV) out
+
+# Regenerate the type stubs of the compiled module (python/vpflip/_core.pyi) from the build.
+stubs: install
+	$(PIP) install -q pybind11-stubgen
+	rm -rf $(BUILD)/stubs
+	cd $(BUILD) && ../$(VENV)/bin/pybind11-stubgen vpflip._core -o stubs --numpy-array-use-type-var 2>/dev/null || \
+	  ../$(VENV)/bin/pybind11-stubgen vpflip._core -o stubs
+	$(PY) tools/merge_stubs.py $(BUILD)/stubs/vpflip/_core python/vpflip/_core.pyi

@@ -113,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.quick:
         return 0
 
-    from vpflip.simulation import simulate
+    from vpflip.simulation import simulate as simulate_scenario
 
     paper = {"regulation-geometric": (14.4, "-pi"), "regulation-gpgv": (4.4, "+pi"), "tracking": (45.0, "pi")}
     print("\nthe paper's runs (final position error in mm, final roll in rad):")
@@ -121,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{'sat. frac':>9s} {'blade sign change s':>20s} {'loop ms':>8s}")
     failed = False
     for name, (paper_mm, paper_roll) in paper.items():
-        run = simulate(name, out=None if args.out is None else args.out / name)
+        run = simulate_scenario(name, out=None if args.out is None else args.out / name)
         m = run.metrics
         if not run.ok:
             failed = True

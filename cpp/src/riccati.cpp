@@ -212,6 +212,7 @@ void CareOptions::validate() const {
   }
   require_positive("CareOptions.residual_tolerance", residual_tolerance);
   require_positive("CareOptions.refine_tolerance", refine_tolerance);
+  require_positive("CareOptions.polish_tolerance", polish_tolerance);
   require_nonnegative("CareOptions.stability_margin", stability_margin);
   require_nonnegative("CareOptions.symmetry_tolerance", symmetry_tolerance);
   require_nonnegative("CareOptions.psd_tolerance", psd_tolerance);
@@ -675,13 +676,16 @@ CareStatus CareSolverT<N, M>::run_newton(bool warm, int& steps) noexcept {
   // A chord step that contracts by less than kChordReduction triggers a refactorization at the
   // current iterate (a true Newton-Kleinman step); one that contracts by less than
   // kChordStale marks the factorization for renewal at the start of the next solve.
+  // Cold results are polished further than warm ones: cold solves are rare, and the tighter
+  // target removes the last 1e-9 of relative error in X on ill-conditioned problems.
+  const double target = warm ? options_.refine_tolerance : options_.polish_tolerance;
   const bool reuse = options_.reuse_factorization;
   bool have_factor = warm && reuse && factor_valid_ && !factor_stale_;
   bool last_was_chord = false;
   double previous = kInf;
   for (;;) {
     if (last_was_chord && residual_ > kChordStale * previous) factor_stale_ = true;
-    if (residual_ <= options_.refine_tolerance) return CareStatus::kOk;
+    if (residual_ <= target) return CareStatus::kOk;
     if (last_was_chord && residual_ > kChordReduction * previous) {
       if (residual_ > previous) {  // the stale operator made it worse: undo the step
         Xc_ -= D_;

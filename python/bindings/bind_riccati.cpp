@@ -51,7 +51,8 @@ void bind_riccati(py::module_& m) {
   py::class_<CareOptions>(m, "CareOptions", "Tuning of the CARE solver (see riccati.hpp).")
       .def(py::init([](CareMethod method, CareMethod primary, bool warm_start,
                        bool reuse_factorization, bool extrapolate_warm_start,
-                       double residual_tolerance, double refine_tolerance, double stability_margin,
+                       double residual_tolerance, double refine_tolerance,
+                       double polish_tolerance, double stability_margin,
                        double symmetry_tolerance, double psd_tolerance, int max_newton_steps,
                        int max_sign_iterations, int max_doubling_iterations) {
              CareOptions o;
@@ -62,6 +63,7 @@ void bind_riccati(py::module_& m) {
              o.extrapolate_warm_start = extrapolate_warm_start;
              o.residual_tolerance = residual_tolerance;
              o.refine_tolerance = refine_tolerance;
+             o.polish_tolerance = polish_tolerance;
              o.stability_margin = stability_margin;
              o.symmetry_tolerance = symmetry_tolerance;
              o.psd_tolerance = psd_tolerance;
@@ -78,6 +80,7 @@ void bind_riccati(py::module_& m) {
            py::arg("extrapolate_warm_start") = CareOptions().extrapolate_warm_start,
            py::arg("residual_tolerance") = CareOptions().residual_tolerance,
            py::arg("refine_tolerance") = CareOptions().refine_tolerance,
+           py::arg("polish_tolerance") = CareOptions().polish_tolerance,
            py::arg("stability_margin") = CareOptions().stability_margin,
            py::arg("symmetry_tolerance") = CareOptions().symmetry_tolerance,
            py::arg("psd_tolerance") = CareOptions().psd_tolerance,
@@ -91,6 +94,7 @@ void bind_riccati(py::module_& m) {
       .def_readonly("extrapolate_warm_start", &CareOptions::extrapolate_warm_start)
       .def_readonly("residual_tolerance", &CareOptions::residual_tolerance)
       .def_readonly("refine_tolerance", &CareOptions::refine_tolerance)
+      .def_readonly("polish_tolerance", &CareOptions::polish_tolerance)
       .def_readonly("stability_margin", &CareOptions::stability_margin)
       .def_readonly("symmetry_tolerance", &CareOptions::symmetry_tolerance)
       .def_readonly("psd_tolerance", &CareOptions::psd_tolerance)

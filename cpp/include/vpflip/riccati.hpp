@@ -81,8 +81,10 @@ struct CareOptions {
   bool warm_start = true;
   /// Accept a solution when its relative residual (care_relative_residual) is at most this [-].
   double residual_tolerance = 1e-10;
-  /// Newton polishing stops once the relative residual is at most this [-] (or stagnates).
+  /// Warm Newton-Kleinman stops once the relative residual is at most this [-] (or stagnates).
   double refine_tolerance = 1e-12;
+  /// Newton polishing after a cold method stops at this relative residual [-] (or stagnation).
+  double polish_tolerance = 1e-14;
   /// Require max Re(eig(A - B K)) < -stability_margin * ||A - B K||_F [-]. Open left half plane
   /// with a relative guard against eigenvalues that are on the axis up to rounding.
   double stability_margin = 1e-12;
