@@ -71,6 +71,27 @@ def _lines(ax, t, ys, labels, ylabel, refs=None):
     ax.legend(fontsize=8)
 
 
+def _thrust_figure(t, log, title: str, path: Path) -> Path:
+    fig, ax = _plt().subplots(figsize=(7, 3.6))
+    ax.plot(t, log["wrench_cmd"][:, 0], color="0.6", lw=0.8, label="commanded")
+    ax.plot(t, log["wrench_applied"][:, 0], color="C0", label="applied (saturated blades)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("T_B [N]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    return _save(fig, path)
+
+
+def _blades_figure(t, log, vehicle, title: str, path: Path) -> Path:
+    fig, ax = _plt().subplots(figsize=(7, 3.6))
+    _lines(ax, t, log["alpha"], [f"alpha{i + 1}" for i in range(4)], "blade angle [rad]")
+    for lim in (vehicle["alpha_min"], vehicle["alpha_max"]):
+        ax.axhline(lim, color="k", ls="--", lw=0.7)
+    ax.set_title(title)
+    return _save(fig, path)
+
+
 def regulation_figures(run: "RunResult", folder: str | Path) -> list[Path]:
     """Figs. 12-19 of one regulation run: positions, orientation, 3D path, thrust, moments,
     blade angles, det R and Psi."""
@@ -102,28 +123,15 @@ def regulation_figures(run: "RunResult", folder: str | Path) -> list[Path]:
     ax.set_title(f"{name}: path and body (Fig. 14)")
     out.append(_save(fig, d / "fig14_path3d.png"))
 
-    fig, ax = plt.subplots(figsize=(7, 3.6))
-    ax.plot(t, log["wrench_cmd"][:, 0], color="0.6", lw=0.8, label="commanded")
-    ax.plot(t, log["wrench_applied"][:, 0], color="C0", label="applied (saturated blades)")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("T_B [N]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(f"{name}: total thrust (Fig. 15)")
-    out.append(_save(fig, d / "fig15_thrust.png"))
+    out.append(_thrust_figure(t, log, f"{name}: total thrust (Fig. 15)", d / "fig15_thrust.png"))
 
     fig, ax = plt.subplots(figsize=(7, 3.6))
     _lines(ax, t, log["wrench_applied"][:, 1:4], ["tau_phi", "tau_theta", "tau_psi"], "applied torque [N m]")
     ax.set_title(f"{name}: input moments (Fig. 16)")
     out.append(_save(fig, d / "fig16_torques.png"))
 
-    fig, ax = plt.subplots(figsize=(7, 3.6))
-    _lines(ax, t, log["alpha"], [f"alpha{i + 1}" for i in range(4)], "blade angle [rad]")
-    v = s["vehicle"]
-    for lim in (v["alpha_min"], v["alpha_max"]):
-        ax.axhline(lim, color="k", ls="--", lw=0.7)
-    ax.set_title(f"{name}: blade angles (Fig. 17); dashed: saturation")
-    out.append(_save(fig, d / "fig17_blades.png"))
+    out.append(_blades_figure(t, log, s["vehicle"], f"{name}: blade angles (Fig. 17); dashed: saturation",
+                              d / "fig17_blades.png"))
 
     fig, ax = plt.subplots(figsize=(7, 3.2))
     ax.plot(t, log["det_R"] - 1.0)
@@ -180,15 +188,7 @@ def tracking_figures(run: "RunResult", folder: str | Path) -> list[Path]:
     ax.set_title(f"{name}: path and body (Fig. 7)")
     out.append(_save(fig, d / "fig07_path3d.png"))
 
-    fig, ax = plt.subplots(figsize=(7, 3.6))
-    ax.plot(t, log["wrench_cmd"][:, 0], color="0.6", lw=0.8, label="commanded")
-    ax.plot(t, log["wrench_applied"][:, 0], color="C0", label="applied")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("T_B [N]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(f"{name}: total thrust (Fig. 8)")
-    out.append(_save(fig, d / "fig08_thrust.png"))
+    out.append(_thrust_figure(t, log, f"{name}: total thrust (Fig. 8)", d / "fig08_thrust.png"))
 
     fig, ax = plt.subplots(figsize=(7, 3.6))
     _lines(ax, t, log["wrench_applied"][:, 1:4], ["tau_phi", "tau_theta", "tau_psi"], "applied torque [N m]")
@@ -203,13 +203,8 @@ def tracking_figures(run: "RunResult", folder: str | Path) -> list[Path]:
     ax.set_title(f"{name}: tracking error (Fig. 10)")
     out.append(_save(fig, d / "fig10_tracking_error.png"))
 
-    fig, ax = plt.subplots(figsize=(7, 3.6))
-    _lines(ax, t, log["alpha"], [f"alpha{i + 1}" for i in range(4)], "blade angle [rad]")
-    v = s["vehicle"]
-    for lim in (v["alpha_min"], v["alpha_max"]):
-        ax.axhline(lim, color="k", ls="--", lw=0.7)
-    ax.set_title(f"{name}: blade angles (Fig. 11); dashed: saturation")
-    out.append(_save(fig, d / "fig11_blades.png"))
+    out.append(_blades_figure(t, log, s["vehicle"], f"{name}: blade angles (Fig. 11); dashed: saturation",
+                              d / "fig11_blades.png"))
     return out
 
 

@@ -8,7 +8,9 @@
 #include <vpflip/riccati.hpp>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <string>
@@ -201,6 +203,8 @@ TEST(Care, RandomAttitudeSystemsHaveSmallResidualAndStabilize) {
   EXPECT_LT(worst_margin, 0.0);
   RecordProperty("worst_residual", std::to_string(worst_residual));
   RecordProperty("worst_sign_vs_doubling", std::to_string(worst_sign_vs_sda));
+  std::printf("1200 random attitude systems: worst residual %.3g, sign vs doubling %.3g\n",
+              worst_residual, worst_sign_vs_sda);
 }
 
 TEST(Care, ReportedResidualMatchesIndependentEvaluation) {
