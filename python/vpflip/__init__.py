@@ -23,3 +23,8 @@ from vpflip.tpbvp import (  # noqa: E402
 
 __all__ += ["EulerSingularityError", "FlipProblem", "FlipTrajectory", "TrajectorySolverError",
             "solve_flip_trajectory"]
+
+from vpflip.scenario import Scenario, ScenarioError, load_scenario  # noqa: E402
+from vpflip.simulation import RunResult, simulate, simulate_tracking  # noqa: E402
+
+__all__ += ["RunResult", "Scenario", "ScenarioError", "load_scenario", "simulate", "simulate_tracking"]

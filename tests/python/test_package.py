@@ -52,3 +52,10 @@ def test_demo_example_runs_headless(tmp_path):
     again = subprocess.run([sys.executable, str(ROOT / "examples" / "demo.py"), "--out", str(out), "--quick"],
                            capture_output=True, text=True, timeout=120, env=env)
     assert again.returncode == 2 and "exists" in again.stderr
+
+
+def test_design_entry_points_are_top_level():
+    run = vpflip.simulate(vpflip.load_scenario("regulation-gpgv").with_overrides(**{"simulation.t_final": 0.5,
+                                                                                   "flip.enabled": False}))
+    assert run.ok and run.metrics["steps"] == 500
+    assert isinstance(vpflip.ScenarioError("x"), ValueError)
