@@ -11,6 +11,11 @@
 //    -(Ac^T X + X Ac) > tau I, every eigenvalue has Re(lambda) <= -tau / (2 ||X||). Two 6x6
 //    Cholesky factorizations instead of an eigenvalue decomposition; the eigenvalues are computed
 //    only when the certificate fails (e.g. Q and X G X leave a direction unweighted).
+//  - Speed (6x3, measured in bench/bench_care.cpp): the per-step path is warm Newton-Kleinman
+//    from the time-extrapolated previous solutions (warm-start residual ~1e-7 instead of ~1e-3
+//    at 1 kHz), with the 21x21 Lyapunov LU reused across steps (chord steps, ~2.7 substitutions
+//    and ~0.1 factorizations per step). Small LUs are hand-written (DenseLU): Eigen's
+//    PartialPivLU spends most of its time in blocked kernels at these sizes.
 //  - All workspace is fixed-size and lives in the solver; nothing below allocates.
 
 #include <vpflip/errors.hpp>

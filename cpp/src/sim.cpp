@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <optional>
 #include <sstream>
 
 namespace vpflip::sim {
@@ -252,15 +253,20 @@ SimResult run_regulation(const QuadrotorParams& params, RegulationController con
   params.validate();
   cfg.validate();
   // Everything is built (and validated) before the loop; nothing allocates inside it.
-  control::GeometricSdreController geometric(params, control_config);
-  control::GpgvController gpgv(params, control_config);
+  std::optional<control::GeometricSdreController> geometric;
+  std::optional<control::GpgvController> gpgv;
+  if (controller == RegulationController::kGeometric) {
+    geometric.emplace(params, control_config);
+  } else {
+    gpgv.emplace(params, control_config);
+  }
   control::ControlOutput out;
   return run_loop(params, allocator_options, cfg, false,
                   [&](double t, const State& x, const Mat3& R, const Vec3& omega, StepRecord& rec) {
-                    if (controller == RegulationController::kGeometric) {
-                      geometric.update(t, x, R, omega, out);
+                    if (geometric) {
+                      geometric->update(t, x, R, omega, out);
                     } else {
-                      gpgv.update(t, x, out);
+                      gpgv->update(t, x, out);
                     }
                     rec.wrench = out.wrench;
                     rec.u_t = out.u_t;

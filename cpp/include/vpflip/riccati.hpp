@@ -34,6 +34,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cstdint>
+#include <limits>
 
 namespace vpflip {
 
@@ -119,7 +120,7 @@ struct CareReport {
   /// Factorizations of the 21x21 Lyapunov operator (the rest of the Newton steps reused one).
   int factorizations = 0;
   /// Relative residual of the returned (or last rejected) X; NaN when none was computed.
-  double residual = 0.0;
+  double residual = std::numeric_limits<double>::quiet_NaN();
   /// Newton-Kleinman was tried from the previous solution.
   bool warm_started = false;
   /// A fallback method ran after the first choice failed.
@@ -188,8 +189,10 @@ class SymmetricLyapunovKron {
 
 }  // namespace detail
 
-/// Fixed-size CARE solver (Model/Data split: options at construction, all workspace inside).
-/// Instantiated for <6, 3> (CareSolver); other sizes need one line in riccati.cpp.
+/// Fixed-size CARE solver (Model/Data split: options at construction, all workspace inside,
+/// about 25 kB for 6x3). One solver per control loop (not thread-safe); consecutive solves of a
+/// slowly varying problem warm-start from each other. Instantiated for <6, 3> (CareSolver);
+/// other sizes need one line in riccati.cpp.
 template <int N, int M>
 class CareSolverT {
  public:
