@@ -36,6 +36,30 @@ const char* name_of(AllocationMode v) {
 
 }  // namespace
 
+namespace {
+
+/// AllocatorOptions from the keyword arguments both Python constructors take.
+AllocatorOptions make_options(YawLaw yaw_law, AllocationMode mode, double yaw_weight, double ct_floor,
+                              LambdaGuard lambda_guard, double lambda_min, double rcond_min,
+                              FixedPointSolver fixed_point_solver, int max_iterations,
+                              double tolerance, double relaxation) {
+             AllocatorOptions o;
+             o.yaw_law = yaw_law;
+             o.mode = mode;
+             o.yaw_weight = yaw_weight;
+             o.ct_floor = ct_floor;
+             o.lambda_guard = lambda_guard;
+             o.lambda_min = lambda_min;
+             o.rcond_min = rcond_min;
+             o.fixed_point_solver = fixed_point_solver;
+             o.max_iterations = max_iterations;
+             o.tolerance = tolerance;
+             o.relaxation = relaxation;
+  return o;
+}
+
+}  // namespace
+
 void bind_allocation(py::module_& m) {
   py::enum_<YawLaw>(m, "YawLaw", "Rotor yaw-torque law (reading 'allocation.yaw_law').")
       .value("SIGNED_SQRT", YawLaw::kSignedSqrt,
@@ -68,18 +92,9 @@ void bind_allocation(py::module_& m) {
                        LambdaGuard lambda_guard, double lambda_min, double rcond_min,
                        FixedPointSolver fixed_point_solver, int max_iterations, double tolerance,
                        double relaxation) {
-             AllocatorOptions o;
-             o.yaw_law = yaw_law;
-             o.mode = mode;
-             o.yaw_weight = yaw_weight;
-             o.ct_floor = ct_floor;
-             o.lambda_guard = lambda_guard;
-             o.lambda_min = lambda_min;
-             o.rcond_min = rcond_min;
-             o.fixed_point_solver = fixed_point_solver;
-             o.max_iterations = max_iterations;
-             o.tolerance = tolerance;
-             o.relaxation = relaxation;
+             AllocatorOptions o = make_options(yaw_law, mode, yaw_weight, ct_floor, lambda_guard,
+                                               lambda_min, rcond_min, fixed_point_solver,
+                                               max_iterations, tolerance, relaxation);
              o.validate();
              return o;
            }),
@@ -147,19 +162,9 @@ void bind_allocation(py::module_& m) {
                        double ct_floor, LambdaGuard lambda_guard, double lambda_min, double rcond_min,
                        FixedPointSolver fixed_point_solver, int max_iterations, double tolerance,
                        double relaxation) {
-             AllocatorOptions o;
-             o.yaw_law = yaw_law;
-             o.mode = mode;
-             o.yaw_weight = yaw_weight;
-             o.ct_floor = ct_floor;
-             o.lambda_guard = lambda_guard;
-             o.lambda_min = lambda_min;
-             o.rcond_min = rcond_min;
-             o.fixed_point_solver = fixed_point_solver;
-             o.max_iterations = max_iterations;
-             o.tolerance = tolerance;
-             o.relaxation = relaxation;
-             return VariablePitchAllocator(p, o);
+             return VariablePitchAllocator(
+                 p, make_options(yaw_law, mode, yaw_weight, ct_floor, lambda_guard, lambda_min,
+                                 rcond_min, fixed_point_solver, max_iterations, tolerance, relaxation));
            }),
            "params"_a, py::kw_only(), "yaw_law"_a = d.yaw_law, "mode"_a = d.mode,
            "yaw_weight"_a = d.yaw_weight, "ct_floor"_a = d.ct_floor, "lambda_guard"_a = d.lambda_guard,
