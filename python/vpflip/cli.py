@@ -79,13 +79,11 @@ def _vector_of(n_allowed: Sequence[int], what: str) -> Callable[[str], list[floa
 
 # -- output folder ---------------------------------------------------------------------------------
 def prepare_output_dir(path: Path, *, force: bool) -> Path:
-    """Create ``path``; refuse (CliError) an existing non-empty folder unless ``force``."""
-    if path.exists() and not path.is_dir():
-        raise CliError(f"--out {path} exists and is not a folder")
-    if path.is_dir() and any(path.iterdir()) and not force:
-        raise CliError(f"--out {path} exists and is not empty; pass --force to overwrite its files")
-    path.mkdir(parents=True, exist_ok=True)
-    return path
+    """Create ``path``; refuse (FileExistsError, exit 2) an existing non-empty folder unless
+    ``force``."""
+    from vpflip._io import prepare_out_dir
+
+    return prepare_out_dir(path, force=force)
 
 
 # -- vpflip trajectory -------------------------------------------------------------------------------
@@ -166,8 +164,92 @@ def _run_trajectory(args: argparse.Namespace) -> int:
     return 0
 
 
-#: name -> function(subparsers) adding that subcommand. Later: reproduce, run, scenarios, show, bench.
+# -- vpflip scenarios / show / run -------------------------------------------------------------------
+def _add_scenarios(sub: Any) -> None:
+    p = sub.add_parser("scenarios", help="list the built-in scenarios",
+                       description="List the built-in scenarios, one line each. Example: vpflip scenarios")
+    p.set_defaults(handler=_run_scenarios)
+
+
+def _run_scenarios(args: argparse.Namespace) -> int:
+    from vpflip.scenario import builtin_names, load_scenario
+
+    for name in builtin_names():
+        print(f"{name:22s} {load_scenario(name)['scenario']['description']}")
+    return 0
+
+
+def _add_show(sub: Any) -> None:
+    p = sub.add_parser("show", help="print a scenario's full TOML (every key, documented)",
+                       description="Print the full, resolved TOML of a scenario: the starting point for "
+                       "a file of your own. Example: vpflip show regulation-geometric > mine.toml")
+    p.add_argument("name", metavar="NAME_OR_TOML")
+    p.set_defaults(handler=_run_show)
+
+
+def _run_show(args: argparse.Namespace) -> int:
+    from vpflip.scenario import load_scenario
+
+    print(load_scenario(args.name).to_toml(), end="")
+    return 0
+
+
+def parse_set(text: str) -> tuple[str, Any]:
+    """'table.key=value' with value in TOML syntax (numbers, true/false, [lists], "strings");
+    a bare word is taken as a string."""
+    import tomllib
+
+    key, sep, value = text.partition("=")
+    if not sep or "." not in key:
+        raise CliError(f"--set {text!r}: expected table.key=value, e.g. simulation.dt=5e-4")
+    try:
+        parsed = tomllib.loads(f"v = {value}")["v"]
+    except tomllib.TOMLDecodeError:
+        parsed = value
+    return key.strip(), parsed
+
+
+def _add_run(sub: Any) -> None:
+    p = sub.add_parser("run", help="run a scenario (built-in name or TOML file)",
+                       description="Run one scenario and write metrics.json, trajectory.csv and "
+                       "figures/ into --out. Example: vpflip run regulation-geometric --set "
+                       "simulation.dt=5e-4 --set allocation.mode=converged --out out/geo-fine")
+    p.add_argument("scenario", metavar="NAME_OR_TOML")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="TABLE.KEY=VALUE",
+                   help="override one key (repeatable)")
+    p.add_argument("--out", type=Path, default=None, help="output folder (default out/<name>)")
+    p.add_argument("--force", action="store_true", help="overwrite files in a non-empty --out")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    p.set_defaults(handler=_run_run)
+
+
+def _run_run(args: argparse.Namespace) -> int:
+    from vpflip.scenario import load_scenario
+    from vpflip.simulation import simulate
+
+    s = load_scenario(args.scenario)
+    if args.overrides:
+        s = s.with_overrides(**dict(parse_set(o) for o in args.overrides))
+    out = args.out if args.out is not None else Path("out") / s.name
+    prepare_output_dir(out, force=args.force)  # refuse before anything runs
+    run = simulate(s)
+    run.save(out, force=True, figures=not args.no_figures)
+    m = run.metrics
+    if not run.ok:
+        print(f"vpflip run: failed: {run.message} (partial log written to {out})", file=sys.stderr)
+        return 1
+    print(f"{s.name}: final position error {m['final_position_error_m'] * 1e3:.2f} mm, final euler "
+          f"({', '.join(f'{v:.3f}' for v in m['final_euler_rad'])}) rad, saturated steps "
+          f"{m['blade_saturation_fraction'] * 100:.2f} %, loop {m['wall_time_s'] * 1e3:.1f} ms")
+    print(f"  wrote {out}/metrics.json, trajectory.csv" + ("" if args.no_figures else ", figures/"))
+    return 0
+
+
+#: name -> function(subparsers) adding that subcommand. Still to come: reproduce, bench.
 SUBCOMMANDS: dict[str, Callable[[Any], None]] = {
+    "run": _add_run,
+    "scenarios": _add_scenarios,
+    "show": _add_show,
     "trajectory": _add_trajectory,
 }
 

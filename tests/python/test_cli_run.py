@@ -1,0 +1,57 @@
+"""`vpflip run`, `vpflip scenarios` and `vpflip show`, driven end to end in a temporary folder."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from vpflip.cli import main
+
+
+def test_scenarios_lists_every_builtin_with_its_description(capsys):
+    assert main(["scenarios"]) == 0
+    out = capsys.readouterr().out
+    for name in ("regulation-geometric", "regulation-gpgv", "tracking"):
+        assert name in out
+    assert "GPGV" in out
+
+
+def test_show_edit_run_round_trip(tmp_path, capsys):
+    assert main(["show", "regulation-gpgv"]) == 0
+    text = capsys.readouterr().out
+    assert "[simulation]" in text and "dt = 0.001" in text
+    mine = tmp_path / "mine.toml"
+    mine.write_text(text.replace("t_final = 6.0", "t_final = 2.5").replace('name = "regulation-gpgv"',
+                                                                          'name = "mine"'))
+    assert main(["run", str(mine), "--out", str(tmp_path / "out"), "--no-figures"]) == 0
+    m = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert m["steps"] == 2500 and m["scenario"]["scenario"]["name"] == "mine"
+
+
+def test_run_with_set_overrides_and_no_silent_overwrite(tmp_path, capsys):
+    out = tmp_path / "geo"
+    args = ["run", "regulation-geometric", "--set", "simulation.t_final=2.5", "--set",
+            "allocation.mode=converged", "--out", str(out), "--no-figures"]
+    assert main(args) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["dt_s"] == 0.001 and m["steps"] == 2500
+    assert m["readings"]["allocation_mode"] == "converged"
+    assert main(args) == 2
+    assert "not empty" in capsys.readouterr().err
+    assert main(args + ["--force"]) == 0
+
+
+@pytest.mark.parametrize(
+    "argv,message",
+    [
+        (["run", "regulation-geometric", "--set", "simulation.dtt=1"], "did you mean 'dt'"),
+        (["run", "regulation-geometric", "--set", "simulation.dt=-1"], "simulation.dt = -1"),
+        (["run", "regulation-geometric", "--set", "dt=1"], "expected table.key=value"),
+        (["run", "no-such-scenario"], "no built-in scenario named"),
+        (["show", "regulation-gpvg"], "did you mean 'regulation-gpgv'"),
+    ],
+)
+def test_bad_input_exits_2_with_a_message(tmp_path, capsys, argv, message):
+    assert main(argv + (["--out", str(tmp_path / "x")] if argv[0] == "run" else [])) == 2
+    assert message in capsys.readouterr().err
