@@ -300,7 +300,7 @@ SimResult run_tracking(const QuadrotorParams& params, const control::SddreTracke
                     rec.euler_des = out.reference.segment<3>(kEuler);
                     rec.e_R = out.euler_error;
                     rec.e_Omega = x.segment<3>(kEulerRate) - out.reference.segment<3>(kEulerRate);
-                    rec.psi = so3::psi_error(so3::project(R), so3::from_euler_zyx(rec.euler_des));
+                    rec.psi = so3::psi_error(R, so3::from_euler_zyx(rec.euler_des));
                     rec.reference = out.reference;
                   });
 }

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 
 from vpflip._io import atomic_write_bytes
+from vpflip.plotting import plot_path_3d
 
 if TYPE_CHECKING:  # pragma: no cover
     from vpflip.simulation import RunResult
@@ -30,34 +31,6 @@ def _save(fig, path: Path) -> Path:
     _plt().close(fig)
     atomic_write_bytes(path, buf.getvalue())
     return path
-
-
-def quad_body_segments(position: np.ndarray, R: np.ndarray, arm: float) -> list[np.ndarray]:
-    """Line segments (2x3 arrays) of the quadrotor body: two arms and the thrust axis."""
-    p = np.asarray(position)
-    segs = []
-    for axis in (0, 1):
-        d = R[:, axis] * arm
-        segs.append(np.vstack([p - d, p + d]))
-    segs.append(np.vstack([p, p + R[:, 2] * arm * 0.6]))
-    return segs
-
-
-def draw_path_3d(ax, xs: np.ndarray, Rs: np.ndarray, *, arm: float, n_bodies: int = 12,
-                 color: str = "C0", label: str | None = None, target: Sequence[float] | None = None) -> None:
-    """The 3D path with the body drawn at n_bodies instants (arms black/grey, thrust axis red)."""
-    ax.plot(xs[:, 0], xs[:, 1], xs[:, 2], color=color, lw=1.2, label=label)
-    idx = np.linspace(0, len(xs) - 1, n_bodies).astype(int)
-    for i in idx:
-        arm_a, arm_b, up = quad_body_segments(xs[i, :3], Rs[i], arm)
-        ax.plot(*arm_a.T, color="k", lw=1.5)
-        ax.plot(*arm_b.T, color="0.5", lw=1.5)
-        ax.plot(*up.T, color="r", lw=1.0)
-    if target is not None:
-        ax.scatter(*np.asarray(target), color="g", marker="*", s=80, label="target")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_zlabel("z [m]")
 
 
 def _lines(ax, t, ys, labels, ylabel, refs=None):
@@ -116,11 +89,9 @@ def regulation_figures(run: "RunResult", folder: str | Path) -> list[Path]:
     ax.set_title(f"{name}: orientation (Fig. 13)")
     out.append(_save(fig, d / "fig13_orientation.png"))
 
-    fig = plt.figure(figsize=(6.5, 5.5))
-    ax = fig.add_subplot(projection="3d")
-    Rs = log["R"].reshape(-1, 3, 3)
-    draw_path_3d(ax, x, Rs, arm=s["vehicle"]["arm_length"] * 1.5, target=target)
-    ax.set_title(f"{name}: path and body (Fig. 14)")
+    fig = plot_path_3d(positions=x[:, :3], rotations=log["R"], arm_length=s["vehicle"]["arm_length"],
+                       rotor_radius=s["vehicle"]["rotor_radius"], n_bodies=12, targets=[target])
+    fig.axes[0].set_title(f"{name}: path and body (Fig. 14)")
     out.append(_save(fig, d / "fig14_path3d.png"))
 
     out.append(_thrust_figure(t, log, f"{name}: total thrust (Fig. 15)", d / "fig15_thrust.png"))
@@ -179,13 +150,12 @@ def tracking_figures(run: "RunResult", folder: str | Path) -> list[Path]:
     with_ref([6, 7, 8], ["dx", "dy", "dz"], "velocity [m/s]", "linear velocities (Fig. 5)", "fig05_velocity.png")
     with_ref([9, 10, 11], ["dphi", "dtheta", "dpsi"], "Euler rates [rad/s]", "angular velocities (Fig. 6)", "fig06_rates.png")
 
-    fig = plt.figure(figsize=(6.5, 5.5))
-    ax = fig.add_subplot(projection="3d")
-    Rs = np.array([_euler_R(e) for e in x[:, 3:6]])
-    ax.plot(ref[:, 0], ref[:, 1], ref[:, 2], "k--", lw=0.8, label="reference")
-    draw_path_3d(ax, x, Rs, arm=s["vehicle"]["arm_length"] * 1.5, target=s["target"]["position"], label="tracked")
-    ax.legend(fontsize=8)
-    ax.set_title(f"{name}: path and body (Fig. 7)")
+    v = s["vehicle"]
+    fig = plot_path_3d(positions=ref[:, :3], euler=ref[:, 3:6], n_bodies=0, label="reference",
+                       arm_length=v["arm_length"], rotor_radius=v["rotor_radius"], color="k", ls="--", lw=0.8)
+    plot_path_3d(positions=x[:, :3], euler=x[:, 3:6], fig=fig, label="tracked", arm_length=v["arm_length"],
+                 rotor_radius=v["rotor_radius"], targets=[s["target"]["position"]])
+    fig.axes[0].set_title(f"{name}: path and body (Fig. 7)")
     out.append(_save(fig, d / "fig07_path3d.png"))
 
     out.append(_thrust_figure(t, log, f"{name}: total thrust (Fig. 8)", d / "fig08_thrust.png"))
@@ -207,8 +177,3 @@ def tracking_figures(run: "RunResult", folder: str | Path) -> list[Path]:
                               d / "fig11_blades.png"))
     return out
 
-
-def _euler_R(e: np.ndarray) -> np.ndarray:
-    from vpflip import _core
-
-    return _core.so3.from_euler_zyx(*e)

@@ -20,6 +20,8 @@ from typing import TYPE_CHECKING, Any, Optional, Sequence, Union
 import numpy as np
 from matplotlib.figure import Figure
 
+from vpflip import _core
+
 if TYPE_CHECKING:  # pragma: no cover
     from vpflip.tpbvp import FlipTrajectory
 
@@ -150,16 +152,6 @@ def plot_torques(*, t: Any, torques: Any, fig: Optional[Figure] = None,
         title="Input torques", fig=fig, label=label, **line_kw)
 
 
-def _rotation_zyx(phi: float, theta: float, psi: float) -> np.ndarray:
-    """R_ZYX of eq. 1 (body to inertial)."""
-    cf, sf = np.cos(phi), np.sin(phi)
-    ct, st = np.cos(theta), np.sin(theta)
-    cp, sp = np.cos(psi), np.sin(psi)
-    return np.array([[cp * ct, -cf * sp + sf * st * cp, sf * sp + cf * st * cp],
-                     [sp * ct, cf * cp + sf * st * sp, -sf * cp + cf * st * sp],
-                     [-st, ct * sf, ct * cf]])
-
-
 def _draw_body(ax: Any, p: np.ndarray, R: np.ndarray, arm: float, rotor: float) -> None:
     """Quadrotor at p with attitude R: arms to rotors 1 (+x), 2 (-y), 3 (-x), 4 (+y) (eqs. 9-10),
     rotor disks, and the body z (thrust) axis in red, which points down once flipped."""
@@ -176,14 +168,16 @@ def _draw_body(ax: Any, p: np.ndarray, R: np.ndarray, arm: float, rotor: float) 
     ax.plot(*np.column_stack([p, tip]), color="tab:red", linewidth=1.6)
 
 
-def plot_path_3d(*, positions: Any, euler: Any, fig: Optional[Figure] = None,
+def plot_path_3d(*, positions: Any, euler: Any = None, rotations: Any = None,
+                 fig: Optional[Figure] = None,
                  label: Optional[str] = None, arm_length: float = 0.225, rotor_radius: float = 0.075,
                  body_scale: float = 1.5, n_bodies: int = 9, targets: Optional[Any] = None,
                  **line_kw: Any) -> Figure:
     """Fig. 7: the 3-D path with the quadrotor drawn at ``n_bodies`` evenly spaced samples.
 
     Args:
-        positions: (n, 3) [m]; euler: (n, 3) ZYX angles [rad] (eq. 1).
+        positions: (n, 3) [m]; the attitudes as either euler: (n, 3) ZYX angles [rad] (eq. 1),
+            or rotations: (n, 3, 3) body-to-inertial matrices (an SO(3) plant's own R).
         fig: draw onto a figure made by this function (overlay).
         arm_length, rotor_radius: l and R of Table 1 [m]; drawn ``body_scale`` times larger.
         n_bodies: how many bodies to draw (0: none).
@@ -191,7 +185,14 @@ def plot_path_3d(*, positions: Any, euler: Any, fig: Optional[Figure] = None,
         line_kw: passed to the path's ``plot``.
     """
     pos = _as_2d("positions", positions, 3, np.asarray(positions).shape[0])
-    eul = _as_2d("euler", euler, 3, pos.shape[0])
+    if (euler is None) == (rotations is None):
+        raise ValueError("plot_path_3d needs exactly one of euler= or rotations=")
+    if rotations is not None:
+        Rs = np.asarray(rotations, dtype=float).reshape(pos.shape[0], 3, 3)
+        attitude = lambda k: Rs[k]  # noqa: E731
+    else:
+        eul = _as_2d("euler", euler, 3, pos.shape[0])
+        attitude = lambda k: _core.so3.from_euler_zyx(*eul[k])  # noqa: E731  (eq. 1)
     if fig is None:
         fig = Figure(figsize=(7.0, 6.0), layout="constrained")
         ax = fig.add_subplot(projection="3d")
@@ -204,7 +205,7 @@ def plot_path_3d(*, positions: Any, euler: Any, fig: Optional[Figure] = None,
     ax.plot(*pos.T, label=label, **line_kw)
     if n_bodies > 0:
         for k in np.linspace(0, pos.shape[0] - 1, n_bodies).round().astype(int):
-            _draw_body(ax, pos[k], _rotation_zyx(*eul[k]), arm_length * body_scale,
+            _draw_body(ax, pos[k], attitude(k), arm_length * body_scale,
                        rotor_radius * body_scale)
     if targets is not None:
         tg = np.atleast_2d(np.asarray(targets, dtype=float))

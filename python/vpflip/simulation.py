@@ -23,10 +23,15 @@ FIXED_READINGS: dict[str, str] = {
     "eq12_pitch_row": "tau_theta = K L (-C_T1 + C_T3) from eq. 10 (eq. 12 lacks the row)",
     "blade_formula_K": "eq. 20 then eq. 21 (the discretised formula's extra K belongs to A of eq. 13)",
     "ct_prev": "C_T rebuilt from the saturated blades; the first step starts from hover",
+}
+#: Fixed readings of the regulation controllers only (section 3).
+FIXED_REGULATION_READINGS: dict[str, str] = {
     "omega_d": "0 (Omega_d is not defined for regulation)",
     "eq30_at_t2": "the last branch (t >= t2)",
     "phi_des_clip": "arcsin argument clipped to [-1, 1]",
 }
+#: Regulation-only reading options of the [readings] table.
+_REGULATION_READING_KEYS = ("q_t", "thrust_projection", "theta_des", "e_R_floor")
 
 
 def _enum(enum_type: Any, name: str) -> Any:
@@ -94,9 +99,12 @@ def sim_config(s: Scenario) -> _core.SimConfig:
 
 def readings_used(s: Scenario) -> dict[str, Any]:
     """Every reading the run used, by name (docs/readings.md)."""
-    r = dict(s["readings"])
-    r["q_t"] = {"reading": r["q_t"], "Q_t_diagonal": s.resolved_q_t(),
-                "explicit": s["weights"]["Q_t"] is not None}
+    regulation = s["scenario"]["kind"] == "regulation"
+    r = {k: v for k, v in s["readings"].items() if regulation or k not in _REGULATION_READING_KEYS}
+    if regulation:
+        r["q_t"] = {"reading": r["q_t"], "Q_t_diagonal": s.resolved_q_t(),
+                    "explicit": s["weights"]["Q_t"] is not None}
+        r.update(FIXED_REGULATION_READINGS)
     r["k_lift"] = s["vehicle"]["k_lift_reading"]
     r["yaw_law"] = s["allocation"]["yaw_law"]
     r["allocation_mode"] = s["allocation"]["mode"]

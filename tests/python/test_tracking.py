@@ -98,3 +98,10 @@ def test_tracking_files_carry_the_reference_columns(tmp_path, tracking):
     for col in ("x_ref", "y_ref", "z_ref", "phi_ref", "theta_ref", "psi_ref", "T_cmd", "alpha4"):
         assert col in header
     assert len(list((tmp_path / "run" / "figures").glob("*.png"))) == 9
+
+
+def test_tracking_records_only_the_readings_it_uses(tracking):
+    r = tracking.metrics["readings"]
+    assert "sddre_attitude_input_matrix" in r and "translation_drag" in r
+    for regulation_only in ("q_t", "theta_des", "omega_d", "eq30_at_t2"):
+        assert regulation_only not in r
