@@ -64,6 +64,8 @@ if(VPFLIP_BUILD_PYTHON)
   target_link_libraries(_core PRIVATE vpflip::core)
   if(SKBUILD)
     install(TARGETS _core DESTINATION vpflip)
+    # The readings table ships with the package: the reproduction report quotes its "why".
+    install(FILES docs/readings.md DESTINATION vpflip)
   endif()
 endif()
 

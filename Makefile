@@ -16,7 +16,7 @@ INSTALL_PREFIX := $(BUILD)/install
 CONSUMER_BUILD := $(BUILD)/consumer
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench clean stubs
+.PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench clean stubs docs
 
 help:
 	@echo "make demo   - set up everything, then run the main job"
@@ -72,8 +72,12 @@ py-test: install
 test: cpp-test consumer-test py-test
 	@echo "all tests passed"
 
+# The main job: the paper's runs and out/report.html. A second run refuses the non-empty out/
+# (no silent overwrite): remove it, or pass DEMO_FLAGS=--force.
+DEMO_FLAGS ?=
 demo: install
-	MPLBACKEND=Agg $(PY) examples/demo.py --out out/demo-$$(date +%Y%m%d-%H%M%S)
+	MPLBACKEND=Agg $(VENV)/bin/vpflip reproduce --out out/ --animate $(DEMO_FLAGS)
+	@echo "open out/report.html (self-contained; report.md beside it, each run in out/<run>/)"
 
 bench: deps
 	cmake -S . -B $(BUILD)/bench -G Ninja -DVPFLIP_BUILD_BENCH=ON -DCMAKE_BUILD_TYPE=Release
@@ -90,3 +94,7 @@ stubs: install
 	cd $(BUILD) && ../$(VENV)/bin/pybind11-stubgen vpflip._core -o stubs --numpy-array-use-type-var 2>/dev/null || \
 	  ../$(VENV)/bin/pybind11-stubgen vpflip._core -o stubs
 	$(PY) tools/merge_stubs.py $(BUILD)/stubs/vpflip/_core python/vpflip/_core.pyi
+
+# Regenerate docs/scenarios.md from the scenario schema (a test checks it is current).
+docs: install
+	$(PY) -c "from vpflip.scenario import schema_markdown; print(schema_markdown(), end='')" > docs/scenarios.md

@@ -26,6 +26,30 @@ class CliError(Exception):
     """Bad command-line input (exit code 2)."""
 
 
+def _common() -> argparse.ArgumentParser:
+    """Options every subcommand takes."""
+    p = argparse.ArgumentParser(add_help=False)
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="print nothing but errors (no progress, no summary)")
+    return p
+
+
+def _examples(*lines: str) -> str:
+    return "examples:\n" + "\n".join(f"  {line}" for line in lines)
+
+
+def _say(args: argparse.Namespace, text: str) -> None:
+    """A summary line on stdout, unless --quiet."""
+    if not getattr(args, "quiet", False):
+        print(text)
+
+
+def _progress(args: argparse.Namespace):
+    from vpflip._progress import Progress
+
+    return Progress(quiet=getattr(args, "quiet", False))
+
+
 # -- value parsing -------------------------------------------------------------------------------
 _BINOPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
            ast.Div: operator.truediv, ast.Pow: operator.pow}
@@ -89,13 +113,15 @@ def prepare_output_dir(path: Path, *, force: bool) -> Path:
 # -- vpflip trajectory -------------------------------------------------------------------------------
 def _add_trajectory(sub: Any) -> None:
     p = sub.add_parser(
-        "trajectory",
+        "trajectory", parents=[_common()],
         help="optimal open-loop flip trajectory (TPBVP of paper section 4)",
         description=(
             "Solve the section-4 TPBVP (Pontryagin; scipy solve_bvp) for a point-to-point flip, at "
             "rest at both ends, and write trajectory.csv, trajectory.json and figures/ (open-loop "
             "Figs. 3-9). Defaults: section 6-1. Angles accept pi expressions (pi, -pi/2, 2*pi)."),
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        epilog=_examples("vpflip trajectory --out out/traj",
+                         "vpflip trajectory --tf 2.5 --end -3,2,1 --flip 2*pi --out out/full-turn"),
+        formatter_class=_Formatter)
     p.add_argument("--tf", type=parse_number, default=3.0, help="final time [s]")
     p.add_argument("--start", type=_vector_of((3, 6), "--start"), default=[0.0] * 6,
                    metavar="x,y,z[,phi,theta,psi]", help="start pose [m, rad], at rest")
@@ -144,8 +170,9 @@ def _run_trajectory(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.dt) and args.dt > 0):
         raise ValueError(f"--dt [s] must be finite and > 0, got {args.dt!r}")
     out = prepare_output_dir(args.out, force=args.force)
-    traj = solve_flip_trajectory(problem, tol=args.tol, max_nodes=args.max_nodes,
-                                 continuation=not args.no_continuation, cache_dir=args.cache_dir)
+    with _progress(args).stage("solving the TPBVP (the first run derives the equations)"):
+        traj = solve_flip_trajectory(problem, tol=args.tol, max_nodes=args.max_nodes,
+                                     continuation=not args.no_continuation, cache_dir=args.cache_dir)
     csv_path = traj.to_csv(out / "trajectory.csv", dt=args.dt, overwrite=True)
     summary = traj.summary()
     figures: dict[str, Path] = {}
@@ -155,19 +182,20 @@ def _run_trajectory(args: argparse.Namespace) -> int:
                         "figures": [str(p.relative_to(out)) for p in figures.values()]}
     (out / "trajectory.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     st = traj.stats
-    print(f"vpflip trajectory: converged in {st.iterations} iterations, {st.nodes} nodes, "
-          f"max residual {st.max_residual:.2e}, {st.wall_time_s:.2f} s"
-          f"{' (with continuation)' if st.used_continuation else ''}")
-    print(f"  cost {traj.cost:.6g}; final position error {summary['final_position_error_m']:.2e} m;"
-          f" thrust [{summary['min_thrust_N']:.3g}, {summary['peak_thrust_N']:.3g}] N")
-    print(f"  wrote {out}/trajectory.csv, trajectory.json" + (", figures/" if figures else ""))
+    _say(args, f"vpflip trajectory: converged in {st.iterations} iterations, {st.nodes} nodes, "
+         f"max residual {st.max_residual:.2e}, {st.wall_time_s:.2f} s"
+         f"{' (with continuation)' if st.used_continuation else ''}")
+    _say(args, f"  cost {traj.cost:.6g}; final position error {summary['final_position_error_m']:.2e} m;"
+         f" thrust [{summary['min_thrust_N']:.3g}, {summary['peak_thrust_N']:.3g}] N")
+    _say(args, f"  wrote {out}/trajectory.csv, trajectory.json" + (", figures/" if figures else ""))
     return 0
 
 
 # -- vpflip scenarios / show / run -------------------------------------------------------------------
 def _add_scenarios(sub: Any) -> None:
-    p = sub.add_parser("scenarios", help="list the built-in scenarios",
-                       description="List the built-in scenarios, one line each. Example: vpflip scenarios")
+    p = sub.add_parser("scenarios", parents=[_common()], help="list the built-in scenarios",
+                       description="List the built-in scenarios, one line each.",
+                       epilog=_examples("vpflip scenarios"), formatter_class=_Formatter)
     p.set_defaults(handler=_run_scenarios)
 
 
@@ -180,9 +208,13 @@ def _run_scenarios(args: argparse.Namespace) -> int:
 
 
 def _add_show(sub: Any) -> None:
-    p = sub.add_parser("show", help="print a scenario's full TOML (every key, documented)",
+    p = sub.add_parser("show", parents=[_common()],
+                       help="print a scenario's full TOML (every key, documented)",
                        description="Print the full, resolved TOML of a scenario: the starting point for "
-                       "a file of your own. Example: vpflip show regulation-geometric > mine.toml")
+                       "a file of your own (docs/scenarios.md documents every key).",
+                       epilog=_examples("vpflip show regulation-geometric > mine.toml",
+                                        "vpflip run mine.toml --out out/mine"),
+                       formatter_class=_Formatter)
     p.add_argument("name", metavar="NAME_OR_TOML")
     p.set_defaults(handler=_run_show)
 
@@ -210,16 +242,24 @@ def parse_set(text: str) -> tuple[str, Any]:
 
 
 def _add_run(sub: Any) -> None:
-    p = sub.add_parser("run", help="run a scenario (built-in name or TOML file)",
+    p = sub.add_parser("run", parents=[_common()], help="run a scenario (built-in name or TOML file)",
                        description="Run one scenario and write metrics.json, trajectory.csv and "
-                       "figures/ into --out. Example: vpflip run regulation-geometric --set "
-                       "simulation.dt=5e-4 --set allocation.mode=converged --out out/geo-fine")
+                       "figures/ into --out (default out/<name>).",
+                       epilog=_examples(
+                           "vpflip run regulation-geometric",
+                           "vpflip run regulation-geometric --set simulation.dt=5e-4 "
+                           "--set allocation.mode=converged --out out/geo-fine",
+                           "vpflip run mine.toml --animate --out out/mine"),
+                       formatter_class=_Formatter)
     p.add_argument("scenario", metavar="NAME_OR_TOML")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="TABLE.KEY=VALUE",
                    help="override one key (repeatable)")
     p.add_argument("--out", type=Path, default=None, help="output folder (default out/<name>)")
     p.add_argument("--force", action="store_true", help="overwrite files in a non-empty --out")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    p.add_argument("--animate", action="store_true",
+                   help="also write animation.gif (and .mp4 with ffmpeg); a regulation run is shown "
+                   "side by side with the other regulation controller on the same scenario")
     p.set_defaults(handler=_run_run)
 
 
@@ -232,25 +272,187 @@ def _run_run(args: argparse.Namespace) -> int:
         s = s.with_overrides(**dict(parse_set(o) for o in args.overrides))
     out = args.out if args.out is not None else Path("out") / s.name
     prepare_output_dir(out, force=args.force)  # refuse before anything runs
-    run = simulate(s)
-    run.save(out, force=True, figures=not args.no_figures)
+    prog = _progress(args)
+    with prog.stage(f"{s.name}: {'TPBVP, sweeps and tracking loop' if s['scenario']['kind'] == 'tracking' else 'closed loop'}"):
+        run = simulate(s)
+    with prog.bar(f"{s.name}: files" + ("" if args.no_figures else " and figures"), 1) as bar:
+        run.save(out, force=True, figures=not args.no_figures, progress=bar)
     m = run.metrics
     if not run.ok:
         print(f"vpflip run: failed: {run.message} (partial log written to {out})", file=sys.stderr)
         return 1
-    print(f"{s.name}: final position error {m['final_position_error_m'] * 1e3:.2f} mm, final euler "
-          f"({', '.join(f'{v:.3f}' for v in m['final_euler_rad'])}) rad, saturated steps "
-          f"{m['blade_saturation_fraction'] * 100:.2f} %, loop {m['wall_time_s'] * 1e3:.1f} ms")
-    print(f"  wrote {out}/metrics.json, trajectory.csv" + ("" if args.no_figures else ", figures/"))
+    if args.animate:
+        from vpflip.animation import animate_runs
+
+        runs, titles = [run], [s.name]
+        if s["scenario"]["kind"] == "regulation":  # the paper shows the two controllers side by side
+            other = "gpgv" if s["scenario"]["controller"] == "geometric" else "geometric"
+            runs.append(simulate(s.with_overrides(**{"scenario.controller": other})))
+            titles = [f"{s.name} ({s['scenario']['controller']})", f"same scenario, {other}"]
+        with prog.bar(f"{s.name}: animation", 1) as bar:
+            animate_runs(runs, Path(out) / "animation.gif", titles=titles, overwrite=args.force,
+                         progress=bar)
+    _say(args, f"{s.name}: final position error {m['final_position_error_m'] * 1e3:.2f} mm, final euler "
+         f"({', '.join(f'{v:.3f}' for v in m['final_euler_rad'])}) rad, saturated steps "
+         f"{m['blade_saturation_fraction'] * 100:.2f} %, loop {m['wall_time_s'] * 1e3:.1f} ms")
+    _say(args, f"  wrote {out}/metrics.json, trajectory.csv" + ("" if args.no_figures else ", figures/")
+         + (", animation.gif" if args.animate else ""))
     return 0
 
 
-#: name -> function(subparsers) adding that subcommand. Still to come: reproduce, bench.
+def _print_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> None:
+    widths = [max(len(str(x)) for x in col) for col in zip(header, *rows)]
+    for r in [header, ["-" * w for w in widths], *rows]:
+        print("  ".join(f"{str(x):{w}s}" for x, w in zip(r, widths)).rstrip())
+
+
+# -- vpflip reproduce ----------------------------------------------------------------------------------
+def _add_reproduce(sub: Any) -> None:
+    p = sub.add_parser(
+        "reproduce", parents=[_common()],
+        help="the paper's three runs and a report comparing them with the paper (the main job)",
+        description="Run regulation-geometric, regulation-gpgv and tracking (with its TPBVP) into "
+        "DIR/<run>/, then write DIR/report.md and a self-contained DIR/report.html: vpflip's "
+        "numbers next to the paper's, the readings used, the paper's Figs. 3-19 and the stage "
+        "timings.",
+        epilog=_examples("vpflip reproduce --out out/",
+                         "vpflip reproduce --out out/paper --animate",
+                         "vpflip reproduce --out out/coarse --set simulation.dt=2e-3"),
+        formatter_class=_Formatter)
+    p.add_argument("--out", type=Path, default=None,
+                   help="output folder (default out/reproduce-<date>-<time>)")
+    p.add_argument("--force", action="store_true", help="overwrite files in a non-empty --out")
+    p.add_argument("--animate", action="store_true",
+                   help="also write the flight animations (GIF; MP4 too when ffmpeg is present)")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures (report without them)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="TABLE.KEY=VALUE",
+                   help="override one key in every run (repeatable; the report says so)")
+    p.set_defaults(handler=_run_reproduce)
+
+
+def _run_reproduce(args: argparse.Namespace) -> int:
+    import datetime
+
+    from vpflip.report import comparison_rows, reproduce
+
+    out = args.out if args.out is not None else Path("out") / (
+        "reproduce-" + datetime.datetime.now().strftime("%Y%m%d-%H%M%S"))
+    overrides = dict(parse_set(o) for o in args.overrides)
+    prepare_output_dir(out, force=args.force)  # refuse before anything runs
+    rep = reproduce(out, force=args.force, figures=not args.no_figures, animate=args.animate,
+                    overrides=overrides or None, progress=_progress(args))
+    if not args.quiet:
+        rows = [r[:5] for r in comparison_rows(rep.metrics)]
+        _print_table(["run", "quantity", "paper", "vpflip", "verdict"], rows)
+        print(f"report: {rep.files['report.html']} (and report.md beside it)")
+    failed = [n for n, r in rep.runs.items() if not r.ok]
+    if failed:
+        for n in failed:
+            print(f"vpflip reproduce: {n} failed: {rep.runs[n].message}", file=sys.stderr)
+        return 1
+    return 0
+
+
+# -- vpflip bench ----------------------------------------------------------------------------------------
+def _add_bench(sub: Any) -> None:
+    p = sub.add_parser(
+        "bench", parents=[_common()],
+        help="quick latency of the control step and the backward sweep, as a table",
+        description="Time the compiled core in this process: the geometric and GPGV control steps "
+        "(each step timed as a 1 kHz loop would call it, percentiles over --steps), the two "
+        "backward Riccati sweeps of the tracking run and a whole 6 s regulation run. The full "
+        "suite is `make benchmarks` (BENCHMARKS.md).",
+        epilog=_examples("vpflip bench", "vpflip bench --steps 100000 --repeats 9"),
+        formatter_class=_Formatter)
+    p.add_argument("--steps", type=int, default=20000, help="control steps timed per controller")
+    p.add_argument("--repeats", type=int, default=5, help="repeats of the sweep and the 6 s run")
+    p.add_argument("--json", type=Path, default=None, help="also write the figures to this JSON file")
+    p.set_defaults(handler=_run_bench)
+
+
+def bench_figures(*, steps: int, repeats: int) -> list[dict[str, Any]]:
+    """The rows of ``vpflip bench``: name, median and spread [us or ms], what was timed."""
+    import statistics
+    import time
+
+    import numpy as np
+
+    from vpflip import _core
+    from vpflip.scenario import load_scenario
+    from vpflip.simulation import simulate, tracker_config, params_from_scenario
+
+    if steps < 100:
+        raise ValueError(f"--steps must be >= 100, got {steps}")
+    if repeats < 1:
+        raise ValueError(f"--repeats must be >= 1, got {repeats}")
+    rows: list[dict[str, Any]] = []
+    for label, ctrl in (("geometric control step", _core.RegulationController.GEOMETRIC),
+                        ("GPGV control step", _core.RegulationController.GPGV)):
+        st = _core.control_step_latency(controller=ctrl, steps=steps, warmup=min(1000, steps))
+        rows.append({"name": label, "unit": "us", "median": st["p50_us"], "p99": st["p99_us"],
+                     "p999": st["p999_us"], "max": st["max_us"],
+                     "note": f"{st['steps']} steps incl. allocation"})
+    # the two backward sweeps of the tracking run, along a smooth flip reference
+    s = load_scenario("tracking")
+    params = params_from_scenario(s)
+    t = np.linspace(0.0, 3.0, 3001)
+    ref = np.zeros((t.size, _core.STATE_DIM))
+    blend = 0.5 - 0.5 * np.cos(np.pi * t / 3.0)
+    ref[:, 0:3] = np.outer(blend, s["target"]["position"])
+    ref[:, 3] = np.pi * blend
+    ref[:, 6:9] = np.outer(np.gradient(blend, t), s["target"]["position"])
+    ref[:, 9] = np.pi * np.gradient(blend, t)
+    reference = _core.ReferenceTrajectory(times=t, states=ref)
+    cfg = tracker_config(s)
+    sweeps = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        _core.SddreTracker(params=params, reference=reference, config=cfg)
+        sweeps.append(time.perf_counter() - t0)
+    rows.append({"name": "both backward sweeps (3 s)", "unit": "ms", "median": 1e3 * statistics.median(sweeps),
+                 "min": 1e3 * min(sweeps), "note": f"CVODES BDF, {repeats} repeats"})
+    s6 = load_scenario("regulation-geometric")
+    loops, calls = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        r = simulate(s6)
+        calls.append(time.perf_counter() - t0)
+        loops.append(r.metrics["wall_time_s"])
+    rows.append({"name": "6 s regulation run, C++ loop", "unit": "ms", "median": 1e3 * statistics.median(loops),
+                 "min": 1e3 * min(loops), "note": f"{r.metrics['steps']} steps, {repeats} repeats"})
+    rows.append({"name": "6 s regulation run, simulate()", "unit": "ms", "median": 1e3 * statistics.median(calls),
+                 "min": 1e3 * min(calls), "note": "the Python call, metrics included"})
+    return rows
+
+
+def _run_bench(args: argparse.Namespace) -> int:
+    prog = _progress(args)
+    with prog.stage("timing the core"):
+        rows = bench_figures(steps=args.steps, repeats=args.repeats)
+    if args.json is not None:
+        from vpflip._io import atomic_write_text
+
+        if args.json.exists():
+            raise FileExistsError(f"--json {str(args.json)!r} exists; refusing to overwrite it")
+        atomic_write_text(args.json, json.dumps(rows, indent=2) + "\n")
+    if not args.quiet:
+        print(f"{'':32s} {'median':>10s} {'p99':>9s} {'p99.9':>9s} {'max':>9s}")
+        for r in rows:
+            u = r["unit"]
+            extra = "".join(f" {r[k]:7.2f}{u:>2s}" if k in r else f" {'':9s}" for k in ("p99", "p999", "max"))
+            print(f"{r['name']:32s} {r['median']:8.2f}{u:>2s}{extra}  {r['note']}")
+        print("(medians on a shared machine; the full suite: make benchmarks)")
+    return 0
+
+
+#: name -> function(subparsers) adding that subcommand.
 SUBCOMMANDS: dict[str, Callable[[Any], None]] = {
+    "reproduce": _add_reproduce,
     "run": _add_run,
     "scenarios": _add_scenarios,
     "show": _add_show,
     "trajectory": _add_trajectory,
+    "bench": _add_bench,
 }
 
 # options whose value may start with '-' (e.g. "--end -3,2,1"): argparse would take it for an option
@@ -272,13 +474,27 @@ def _join_negative_values(argv: Sequence[str]) -> list[str]:
     return out
 
 
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Defaults shown; descriptions wrapped, the examples epilog kept line by line."""
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        if text.startswith("examples:"):
+            return "".join(indent + line for line in text.splitlines(keepends=True))
+        return super()._fill_text(text, width, indent)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``vpflip`` parser with every registered subcommand."""
     from vpflip import __version__
 
     parser = argparse.ArgumentParser(
         prog="vpflip", description="Acrobatic flips of variable-pitch quadrotors (paper runs, "
-        "optimal trajectories, benchmarks). Exit codes: 0 ok, 1 run failed, 2 bad input.")
+        "optimal trajectories, benchmarks). Exit codes: 0 ok, 1 run failed, 2 bad input.",
+        epilog=_examples("vpflip reproduce --out out/", "vpflip scenarios",
+                         "vpflip show regulation-geometric > mine.toml",
+                         "vpflip run mine.toml --set flip.t2=2.5", "vpflip bench",
+                         "vpflip COMMAND --help"),
+        formatter_class=_Formatter)
     parser.add_argument("--version", action="version", version=f"vpflip {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING, Callable, Optional, Sequence
 
 import numpy as np
 
@@ -31,6 +31,19 @@ def _save(fig, path: Path) -> Path:
     _plt().close(fig)
     atomic_write_bytes(path, buf.getvalue())
     return path
+
+
+class _Written(list):
+    """The list of files written so far; reports each one to an optional progress callback."""
+
+    def __init__(self, progress: Optional[Callable[[int, int], None]], total: int) -> None:
+        super().__init__()
+        self._progress, self._total = progress, total
+
+    def append(self, path: Path) -> None:  # type: ignore[override]
+        super().append(path)
+        if self._progress is not None:
+            self._progress(len(self), self._total)
 
 
 def _lines(ax, t, ys, labels, ylabel, refs=None):
@@ -65,9 +78,15 @@ def _blades_figure(t, log, vehicle, title: str, path: Path) -> Path:
     return _save(fig, path)
 
 
-def regulation_figures(run: "RunResult", folder: str | Path) -> list[Path]:
+#: Figures one regulation run writes (Figs. 12-19) and one tracking run (Figs. 3-11).
+REGULATION_FIGURE_COUNT = 8
+TRACKING_FIGURE_COUNT = 9
+
+
+def regulation_figures(run: "RunResult", folder: str | Path, *,
+                       progress: Optional[Callable[[int, int], None]] = None) -> list[Path]:
     """Figs. 12-19 of one regulation run: positions, orientation, 3D path, thrust, moments,
-    blade angles, det R and Psi."""
+    blade angles, det R and Psi. ``progress(done, total)`` is called after each file."""
     plt = _plt()
     d = Path(folder)
     d.mkdir(parents=True, exist_ok=True)
@@ -75,7 +94,7 @@ def regulation_figures(run: "RunResult", folder: str | Path) -> list[Path]:
     t, x = log["t"], log["x"]
     name = s.name
     target = s["target"]["position"]
-    out = []
+    out = _Written(progress, REGULATION_FIGURE_COUNT)
 
     fig, ax = plt.subplots(figsize=(7, 3.6))
     _lines(ax, t, x[:, 0:3], ["x", "y", "z"], "position [m]", refs=target)
@@ -119,19 +138,21 @@ def regulation_figures(run: "RunResult", folder: str | Path) -> list[Path]:
     ax.grid(alpha=0.3)
     ax.set_title(f"{name}: error function, eq. 28 (Fig. 19)")
     out.append(_save(fig, d / "fig19_psi.png"))
-    return out
+    return list(out)
 
 
-def tracking_figures(run: "RunResult", folder: str | Path) -> list[Path]:
+def tracking_figures(run: "RunResult", folder: str | Path, *,
+                     progress: Optional[Callable[[int, int], None]] = None) -> list[Path]:
     """Figs. 3-11 of the SDDRE tracking run: states with the reference, velocities, 3D path,
-    thrust, torques, the tracking error (Fig. 10) and the blade angles (Fig. 11)."""
+    thrust, torques, the tracking error (Fig. 10) and the blade angles (Fig. 11).
+    ``progress(done, total)`` is called after each file."""
     plt = _plt()
     d = Path(folder)
     d.mkdir(parents=True, exist_ok=True)
     log, s = run.log, run.scenario
     t, x, ref = log["t"], log["x"], log["reference"]
     name = s.name
-    out = []
+    out = _Written(progress, TRACKING_FIGURE_COUNT)
 
     def with_ref(cols, labels, ylabel, title, fname):
         fig, ax = plt.subplots(figsize=(7, 3.6))
@@ -175,5 +196,48 @@ def tracking_figures(run: "RunResult", folder: str | Path) -> list[Path]:
 
     out.append(_blades_figure(t, log, s["vehicle"], f"{name}: blade angles (Fig. 11); dashed: saturation",
                               d / "fig11_blades.png"))
-    return out
+    return list(out)
+
+
+def comparison_figures(geometric: "RunResult", gpgv: "RunResult", folder: str | Path, *,
+                       progress: Optional[Callable[[int, int], None]] = None) -> list[Path]:
+    """The paper's comparisons of the two regulation controllers on shared axes: positions
+    (Fig. 12), orientation (Fig. 13) and total thrust (Fig. 15); solid geometric, dashed GPGV."""
+    plt = _plt()
+    d = Path(folder)
+    d.mkdir(parents=True, exist_ok=True)
+    out = _Written(progress, 3)
+    runs = (("geometric", geometric, "-"), ("GPGV", gpgv, "--"))
+    target = geometric.scenario["target"]["position"]
+
+    def overlay(cols, labels, ylabel, title, fname, refs=None):
+        fig, ax = plt.subplots(figsize=(8, 4))
+        for tag, r, ls in runs:
+            for k, (c, lab) in enumerate(zip(cols, labels)):
+                ax.plot(r.log["t"], r.log["x"][:, c], color=f"C{k}", ls=ls, label=f"{lab} {tag}")
+        if refs is not None:
+            for k, v in enumerate(refs):
+                ax.axhline(v, color=f"C{k}", ls=":", lw=0.8)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, ncol=2)
+        ax.set_title(title)
+        out.append(_save(fig, d / fname))
+
+    overlay([0, 1, 2], ["x", "y", "z"], "position [m]",
+            "position (Fig. 12): solid geometric, dashed GPGV, dotted target", "fig12_position_compare.png",
+            refs=target)
+    overlay([3, 4, 5], ["phi", "theta", "psi"], "Euler angles [rad]",
+            "orientation (Fig. 13): solid geometric, dashed GPGV", "fig13_orientation_compare.png")
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for (tag, r, ls), color in zip(runs, ("C0", "C3")):
+        ax.plot(r.log["t"], r.log["wrench_applied"][:, 0], color=color, ls=ls, label=f"{tag} (applied)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("T_B [N]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("total thrust (Fig. 15): geometric and GPGV")
+    out.append(_save(fig, d / "fig15_thrust_compare.png"))
+    return list(out)
 

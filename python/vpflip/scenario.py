@@ -278,24 +278,50 @@ def validate(data: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     return out
 
 
+@dataclass(frozen=True)
+class CrossCheck:
+    """A rule across keys: ``doc`` (for docs/scenarios.md), when it applies, and its test."""
+
+    doc: str
+    applies: Callable[[dict[str, dict[str, Any]]], bool]
+    holds: Callable[[dict[str, dict[str, Any]]], bool]
+    message: Callable[[dict[str, dict[str, Any]]], str]
+
+
+def _is_regulation_flip(s: dict[str, dict[str, Any]]) -> bool:
+    return bool(s["flip"]["enabled"]) and s["scenario"]["kind"] == "regulation"
+
+
+#: Rules across keys, checked after each key is valid on its own.
+CROSS_CHECKS: tuple[CrossCheck, ...] = (
+    CrossCheck("`simulation.dt <= simulation.t_final`", lambda s: True,
+               lambda s: s["simulation"]["dt"] <= s["simulation"]["t_final"],
+               lambda s: f"simulation.dt = {s['simulation']['dt']} must be <= simulation.t_final = "
+                         f"{s['simulation']['t_final']}"),
+    CrossCheck("tracking: `simulation.t_final <= trajectory.tf` (the reference ends there)",
+               lambda s: s["scenario"]["kind"] == "tracking",
+               lambda s: s["simulation"]["t_final"] <= s["trajectory"]["tf"] + 1e-12,
+               lambda s: f"simulation.t_final = {s['simulation']['t_final']} must be <= trajectory.tf = "
+                         f"{s['trajectory']['tf']} (the reference ends there)"),
+    CrossCheck("regulation with the flip enabled: `flip.t2 > flip.t1`", _is_regulation_flip,
+               lambda s: s["flip"]["t2"] > s["flip"]["t1"],
+               lambda s: f"flip.t2 = {s['flip']['t2']} must be > flip.t1 = {s['flip']['t1']}"),
+    CrossCheck("regulation with the flip enabled: `flip.t2 <= simulation.t_final` (the flip ends inside the run)",
+               _is_regulation_flip,
+               lambda s: s["flip"]["t2"] <= s["simulation"]["t_final"],
+               lambda s: f"flip.t2 = {s['flip']['t2']} must be <= simulation.t_final = "
+                         f"{s['simulation']['t_final']} (the flip must end inside the run)"),
+    CrossCheck("`vehicle.alpha_min < vehicle.alpha_max`", lambda s: True,
+               lambda s: s["vehicle"]["alpha_min"] < s["vehicle"]["alpha_max"],
+               lambda s: f"vehicle.alpha_min = {s['vehicle']['alpha_min']} must be < vehicle.alpha_max = "
+                         f"{s['vehicle']['alpha_max']}"),
+)
+
+
 def _cross_check(s: dict[str, dict[str, Any]]) -> None:
-    sim, flip = s["simulation"], s["flip"]
-    if sim["dt"] > sim["t_final"]:
-        raise ScenarioError(f"simulation.dt = {sim['dt']} must be <= simulation.t_final = {sim['t_final']}")
-    if s["scenario"]["kind"] == "tracking" and sim["t_final"] > s["trajectory"]["tf"] + 1e-12:
-        raise ScenarioError(
-            f"simulation.t_final = {sim['t_final']} must be <= trajectory.tf = {s['trajectory']['tf']} (the reference ends there)"
-        )
-    if flip["enabled"] and s["scenario"]["kind"] == "regulation":
-        if not flip["t2"] > flip["t1"]:
-            raise ScenarioError(f"flip.t2 = {flip['t2']} must be > flip.t1 = {flip['t1']}")
-        if flip["t2"] > sim["t_final"]:
-            raise ScenarioError(
-                f"flip.t2 = {flip['t2']} must be <= simulation.t_final = {sim['t_final']} (the flip must end inside the run)"
-            )
-    v = s["vehicle"]
-    if not v["alpha_min"] < v["alpha_max"]:
-        raise ScenarioError(f"vehicle.alpha_min = {v['alpha_min']} must be < vehicle.alpha_max = {v['alpha_max']}")
+    for rule in CROSS_CHECKS:
+        if rule.applies(s) and not rule.holds(s):
+            raise ScenarioError(rule.message(s))
 
 
 @dataclass
@@ -393,3 +419,43 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
 def scenario_from_dict(data: Mapping[str, Any]) -> Scenario:
     """A scenario from a nested mapping (validated; missing keys take their defaults)."""
     return Scenario(validate(data))
+
+
+def _allowed_text(spec: Key) -> str:
+    parts = []
+    if spec.choices:
+        parts.append(" \\| ".join(f"`{c}`" for c in spec.choices))
+    if spec.kind == "vector" and spec.length is not None:
+        parts.append(f"{spec.length} numbers")
+    if spec.allowed:
+        parts.append(spec.allowed)
+    if spec.kind == "angle":
+        parts.append("radians, or a string like `\"pi/6\"`")
+    return "; ".join(parts) if parts else "any"
+
+
+def schema_markdown() -> str:
+    """docs/scenarios.md, generated from :data:`SCHEMA` (``make docs``; a test checks it is current)."""
+    lines = [
+        "# Scenario files",
+        "",
+        "<!-- Generated from vpflip/scenario.py SCHEMA by `make docs`; do not edit by hand. -->",
+        "",
+        "A scenario is a TOML file of tables. Every key is optional: a missing key takes its default.",
+        "Validation happens before anything runs: an unknown table or key is rejected with the closest",
+        "valid one suggested, and a wrong type or an out-of-range value names the key, the value and",
+        "what is allowed. `vpflip show NAME` prints a built-in scenario with every key; edit that and",
+        "run it with `vpflip run FILE.toml`, or change single keys with `--set table.key=value`.",
+        "",
+        "Built-in scenarios: " + ", ".join(f"`{n}`" for n in builtin_names()) + ".",
+        "",
+    ]
+    for table, keys in SCHEMA.items():
+        lines += [f"## [{table}]", "", "| key | type | default | allowed | meaning |", "| --- | --- | --- | --- | --- |"]
+        for key, spec in keys.items():
+            default = "(from the reading)" if spec.default is None else _toml_value(spec.default)
+            doc = spec.doc.replace("|", "\\|")
+            lines.append(f"| `{key}` | {spec.kind} | `{default}` | {_allowed_text(spec)} | {doc} |")
+        lines.append("")
+    lines += ["## Rules across keys", ""] + [f"- {rule.doc}" for rule in CROSS_CHECKS] + [""]
+    return "\n".join(lines)

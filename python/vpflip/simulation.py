@@ -9,7 +9,7 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -101,6 +101,8 @@ def readings_used(s: Scenario) -> dict[str, Any]:
     """Every reading the run used, by name (docs/readings.md)."""
     regulation = s["scenario"]["kind"] == "regulation"
     r = {k: v for k, v in s["readings"].items() if regulation or k not in _REGULATION_READING_KEYS}
+    if regulation and s["scenario"]["controller"] != "geometric":
+        r.pop("e_R_floor", None)  # e_R exists only in the geometric controller
     if regulation:
         r["q_t"] = {"reading": r["q_t"], "Q_t_diagonal": s.resolved_q_t(),
                     "explicit": s["weights"]["Q_t"] is not None}
@@ -136,17 +138,30 @@ class RunResult:
     def csv_text(self) -> str:
         return trajectory_csv(self.log, so3=self.metrics.get("so3_plant", False))
 
-    def save(self, out: str | Path, *, force: bool = False, figures: bool = True) -> Path:
-        """Write metrics.json, trajectory.csv and figures/*.png into `out` (refuses a
-        non-empty folder unless force=True)."""
+    def save(self, out: str | Path, *, force: bool = False, figures: bool = True,
+             progress: Callable[[int, int], None] | None = None) -> Path:
+        """Write trajectory.csv, figures/*.png and, last, metrics.json into `out` (refuses a
+        non-empty folder unless force=True). Each file is written under a temporary name and
+        renamed, so an interrupted save leaves no half-written file. ``progress(done, total)``
+        is called after each file."""
         d = prepare_out_dir(out, force=force)
-        atomic_write_text(d / "trajectory.csv", self.csv_text())
+        n_figs = 0
         if figures:
             from vpflip import figures as figs
 
-            self.figures = (figs.tracking_figures(self, d / "figures")
-                            if "reference" in self.log else figs.regulation_figures(self, d / "figures"))
+            n_figs = figs.TRACKING_FIGURE_COUNT if "reference" in self.log else figs.REGULATION_FIGURE_COUNT
+        total = n_figs + 2
+        atomic_write_text(d / "trajectory.csv", self.csv_text())
+        if progress is not None:
+            progress(1, total)
+        if figures:
+            step = (lambda k, _n: progress(1 + k, total)) if progress is not None else None
+            self.figures = (figs.tracking_figures(self, d / "figures", progress=step)
+                            if "reference" in self.log else
+                            figs.regulation_figures(self, d / "figures", progress=step))
         atomic_write_text(d / "metrics.json", json.dumps(_jsonable(self.metrics), indent=2) + "\n")
+        if progress is not None:
+            progress(total, total)
         return d
 
 
@@ -293,6 +308,7 @@ def simulate_tracking(scenario: Scenario | str | Path, times: np.ndarray, states
     m["sweep_time_s"] = sweep_s
     m["readings"].update({
         "sddre_attitude_input_matrix": s["tracking"]["attitude_input_matrix"],
+        "sddre_sweep_along_reference": "A(x), B(x) of eqs. 48-49 evaluated on the reference",
         "tpbvp_running_cost": s["trajectory"]["running_cost"],
         "tpbvp_control_weight": {"R_diagonal": s["trajectory"]["R"]},
         "tpbvp_boundary_conditions": "states fixed at both ends, co-states free",
