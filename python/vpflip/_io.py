@@ -20,6 +20,14 @@ def prepare_out_dir(out: str | Path, *, force: bool = False) -> Path:
     return p
 
 
+def new_file_mode() -> int:
+    """The mode a new file gets under the current umask (mkstemp's temporaries are 0600, which
+    would leave every output readable by its owner only)."""
+    umask = os.umask(0o022)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     """Write to a temporary file in the same folder, then rename over `path`.
 
@@ -33,6 +41,7 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
             f.write(data)
             f.flush()
             os.fsync(f.fileno())
+        os.chmod(tmp, new_file_mode())
         os.replace(tmp, p)
     except BaseException:
         try:

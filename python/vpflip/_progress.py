@@ -8,6 +8,7 @@ progress and go their own way).
 from __future__ import annotations
 
 import sys
+import threading
 import time
 from contextlib import contextmanager
 from typing import IO, Iterator, Optional
@@ -90,7 +91,20 @@ class Progress:
 
     @contextmanager
     def stage(self, label: str) -> Iterator[Bar]:
-        """One indivisible step (a single call into the core or a solver): shown as a one-unit
-        bar that is drawn at the start (on a terminal) and closed with its wall time."""
+        """One indivisible step (a single call into the core or a solver): a one-unit bar whose
+        elapsed time keeps ticking on a terminal, closed with its wall time."""
         with self.bar(label, 1) as b:
-            yield b
+            stop = threading.Event()
+            ticker = None
+            if self.tty:
+                def tick() -> None:
+                    while not stop.wait(0.5):
+                        self._draw(b._line(time.perf_counter(), final=False), transient=True)
+                ticker = threading.Thread(target=tick, daemon=True)
+                ticker.start()
+            try:
+                yield b
+            finally:
+                stop.set()
+                if ticker is not None:
+                    ticker.join()

@@ -282,10 +282,12 @@ code { background: #f3f3f3; padding: 0 .2em; }
 
 
 def _inline_md(s: str) -> str:
-    """Escape, then the two inline forms the report uses: `code` and **bold**."""
+    """Escape, then the inline forms the report uses: [links](x), `code`, **bold**, *italic*."""
     s = html.escape(s)
+    s = re.sub(r"\[([^\]]+)\]\(([^)\s]+)\)", r'<a href="\2">\1</a>', s)
     s = re.sub(r"`([^`]+)`", r"<code>\1</code>", s)
-    return re.sub(r"\*\*([^*]+)\*\*", r"<b>\1</b>", s)
+    s = re.sub(r"\*\*([^*]+)\*\*", r"<b>\1</b>", s)
+    return re.sub(r"(?<![\w*])\*([^*\s][^*]*)\*(?![\w*])", r"<i>\1</i>", s)
 
 
 def _data_uri(path: Path) -> str:

@@ -213,3 +213,14 @@ def test_docs_scenarios_md_is_generated_from_the_schema():
         assert f"## [{table}]" in text
         for key in keys:
             assert f"| `{key}` |" in text
+
+
+def test_written_files_get_the_usual_permissions(reproduced):
+    import os
+    import stat
+
+    _, out = reproduced
+    umask = os.umask(0o022)
+    os.umask(umask)
+    for f in (out / "report.html", out / "tracking" / "metrics.json", out / "tracking" / "trajectory.csv"):
+        assert stat.S_IMODE(f.stat().st_mode) == 0o666 & ~umask, f
