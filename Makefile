@@ -16,12 +16,13 @@ INSTALL_PREFIX := $(BUILD)/install
 CONSUMER_BUILD := $(BUILD)/consumer
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench clean stubs docs
+.PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench clean stubs docs gallery
 
 help:
 	@echo "make demo   - set up everything, then run the main job"
 	@echo "make test   - set up everything, then run every test (C++ and Python)"
 	@echo "make bench  - build and run the benchmarks"
+	@echo "make benchmarks - measure every figure and rewrite BENCHMARKS.md"
 
 # Debian packages, installed only when one is missing.
 deps:
@@ -84,6 +85,13 @@ bench: deps
 	cmake --build $(BUILD)/bench -j $(JOBS)
 	$(BUILD)/bench/bench/vpflip_bench
 
+# BENCHMARKS.md from one command (bench/write_benchmarks.py): builds the benchmarks (Release) in
+# the same folder as `make bench`, runs vpflip_bench, vpflip_latency, the TPBVP solves and
+# bench/compare.py, and writes every figure with its target and the machine it ran on.
+.PHONY: benchmarks
+benchmarks: install
+	$(PY) bench/write_benchmarks.py --build-dir $(BUILD)/bench --jobs $(JOBS)
+
 clean:
 	rm -rf $(BUILD) $(VENV) out
 
@@ -98,3 +106,12 @@ stubs: install
 # Regenerate docs/scenarios.md from the scenario schema (a test checks it is current).
 docs: install
 	$(PY) -c "from vpflip.scenario import schema_markdown; print(schema_markdown(), end='')" > docs/scenarios.md
+
+# The README's gallery: three figures and the regulation animation from a fresh reproduction.
+GALLERY := docs/gallery
+gallery: install
+	rm -rf $(BUILD)/gallery
+	MPLBACKEND=Agg $(VENV)/bin/vpflip reproduce --out $(BUILD)/gallery --animate --quiet
+	mkdir -p $(GALLERY)
+	cp $(BUILD)/gallery/figures/fig13_orientation_compare.png $(BUILD)/gallery/tracking/figures/fig07_path3d.png \
+	  $(BUILD)/gallery/regulation-geometric/figures/fig17_blades.png $(BUILD)/gallery/animation_regulation.gif $(GALLERY)/

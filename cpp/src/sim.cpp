@@ -29,24 +29,48 @@ void SimConfig::validate() const {
 int SimConfig::steps() const { return static_cast<int>(std::lround(t_final / dt)); }
 
 void SimLog::resize(int n) {
-  t.setZero(n);
-  x.setZero(n, kStateDim);
-  R.setZero(n, 9);
-  wrench_cmd.setZero(n, 4);
-  wrench_applied.setZero(n, 4);
-  ct.setZero(n, 4);
-  alpha.setZero(n, 4);
-  alpha_unsaturated.setZero(n, 4);
-  saturated.setZero(n, 4);
-  u_t.setZero(n, 3);
-  euler_des.setZero(n, 3);
-  e_R.setZero(n, 3);
-  e_Omega.setZero(n, 3);
-  psi.setZero(n);
-  det_R.setZero(n);
-  orthogonality.setZero(n);
-  care_status.setZero(n);
-  gain_held.setZero(n);
+  // No zero fill: 3.8 MB for the paper's 6 s run, every byte of which the loop overwrites.
+  t.resize(n);
+  x.resize(n, kStateDim);
+  R.resize(n, 9);
+  wrench_cmd.resize(n, 4);
+  wrench_applied.resize(n, 4);
+  ct.resize(n, 4);
+  alpha.resize(n, 4);
+  alpha_unsaturated.resize(n, 4);
+  saturated.resize(n, 4);
+  u_t.resize(n, 3);
+  euler_des.resize(n, 3);
+  e_R.resize(n, 3);
+  e_Omega.resize(n, 3);
+  psi.resize(n);
+  det_R.resize(n);
+  orthogonality.resize(n);
+  care_status.resize(n);
+  gain_held.resize(n);
+}
+
+void SimLog::truncate(int n) {
+  if (n >= rows()) return;
+  t.conservativeResize(n);
+  x.conservativeResize(n, Eigen::NoChange);
+  R.conservativeResize(n, Eigen::NoChange);
+  wrench_cmd.conservativeResize(n, Eigen::NoChange);
+  wrench_applied.conservativeResize(n, Eigen::NoChange);
+  ct.conservativeResize(n, Eigen::NoChange);
+  alpha.conservativeResize(n, Eigen::NoChange);
+  alpha_unsaturated.conservativeResize(n, Eigen::NoChange);
+  saturated.conservativeResize(n, Eigen::NoChange);
+  u_t.conservativeResize(n, Eigen::NoChange);
+  euler_des.conservativeResize(n, Eigen::NoChange);
+  e_R.conservativeResize(n, Eigen::NoChange);
+  e_Omega.conservativeResize(n, Eigen::NoChange);
+  psi.conservativeResize(n);
+  det_R.conservativeResize(n);
+  orthogonality.conservativeResize(n);
+  care_status.conservativeResize(n);
+  gain_held.conservativeResize(n);
+  if (reference.rows() > n) reference.conservativeResize(n, Eigen::NoChange);
 }
 
 namespace {
@@ -106,7 +130,8 @@ struct StepRecord {
 /// `control(t, x, R, omega, record)` fills the record for the step.
 template <typename Control>
 SimResult run_loop(const QuadrotorParams& params, const AllocatorOptions& allocator_options,
-                   const SimConfig& cfg, bool log_reference, Control&& control) {
+                   const SimConfig& cfg, bool log_reference, Control&& control,
+                   StepObserver* observer = nullptr) {
   const int n = cfg.steps();
   const double dt = cfg.dt;
   const VariablePitchAllocator allocator(params, allocator_options);
@@ -190,8 +215,10 @@ SimResult run_loop(const QuadrotorParams& params, const AllocatorOptions& alloca
     observe(plant);
     for (k = 0; k <= n; ++k) {
       const double t = k * dt;
+      if (observer != nullptr) observer->before_step(k);
       control(t, x_obs, plant.R, omega, rec);
       allocator.allocate(rec.wrench, ct_prev, alloc);
+      if (observer != nullptr) observer->after_step(k);
       ct_prev = alloc.ct;  // the C_T rebuilt from the saturated blades (reading "ct_prev")
       applied = alloc.applied;
 
@@ -242,6 +269,7 @@ SimResult run_loop(const QuadrotorParams& params, const AllocatorOptions& alloca
   }
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  log.truncate(result.steps_run);  // a run that stopped early returns only the rows it wrote
   return result;
 }
 
@@ -250,6 +278,13 @@ SimResult run_loop(const QuadrotorParams& params, const AllocatorOptions& alloca
 SimResult run_regulation(const QuadrotorParams& params, RegulationController controller,
                          const control::RegulationConfig& control_config,
                          const AllocatorOptions& allocator_options, const SimConfig& cfg) {
+  return run_regulation(params, controller, control_config, allocator_options, cfg, nullptr);
+}
+
+SimResult run_regulation(const QuadrotorParams& params, RegulationController controller,
+                         const control::RegulationConfig& control_config,
+                         const AllocatorOptions& allocator_options, const SimConfig& cfg,
+                         StepObserver* observer) {
   params.validate();
   cfg.validate();
   // Everything is built (and validated) before the loop; nothing allocates inside it.
@@ -276,7 +311,8 @@ SimResult run_regulation(const QuadrotorParams& params, RegulationController con
                     rec.psi = out.psi;
                     rec.care_status = static_cast<int>(out.care_status);
                     rec.gain_held = out.gain_held;
-                  });
+                  },
+                  observer);
 }
 
 SimResult run_tracking(const QuadrotorParams& params, const control::SddreTracker& tracker,

@@ -10,38 +10,58 @@ using namespace pybind11::literals;
 
 namespace {
 
-py::dict log_to_dict(const sim::SimLog& log) {
+/// A NumPy view of one log array (no copy); `owner` keeps the log alive while any view is.
+template <typename M>
+py::array view(const M& m, const py::capsule& owner) {
+  using Scalar = typename M::Scalar;
+  static_assert(M::ColsAtCompileTime == 1 || M::IsRowMajor, "views assume row-major rows");
+  if constexpr (M::ColsAtCompileTime == 1) {
+    return py::array_t<Scalar>({m.rows()}, {static_cast<py::ssize_t>(sizeof(Scalar))}, m.data(), owner);
+  } else {
+    const auto cols = static_cast<py::ssize_t>(m.cols());
+    return py::array_t<Scalar>({static_cast<py::ssize_t>(m.rows()), cols},
+                               {cols * static_cast<py::ssize_t>(sizeof(Scalar)),
+                                static_cast<py::ssize_t>(sizeof(Scalar))},
+                               m.data(), owner);
+  }
+}
+
+/// The log as NumPy arrays that view the C++ buffers: the log moves into a capsule that the
+/// arrays own, so handing a 6 s run (3.8 MB) to Python copies nothing.
+py::dict log_to_dict(sim::SimLog&& moved) {
+  auto* log = new sim::SimLog(std::move(moved));
+  const py::capsule owner(log, [](void* p) { delete static_cast<sim::SimLog*>(p); });
   py::dict d;
-  d["t"] = to_numpy(log.t);
-  d["x"] = to_numpy(log.x);
-  d["R"] = to_numpy(log.R);
-  d["wrench_cmd"] = to_numpy(log.wrench_cmd);
-  d["wrench_applied"] = to_numpy(log.wrench_applied);
-  d["ct"] = to_numpy(log.ct);
-  d["alpha"] = to_numpy(log.alpha);
-  d["alpha_unsaturated"] = to_numpy(log.alpha_unsaturated);
-  d["saturated"] = py::cast(Eigen::MatrixXi(log.saturated)).attr("astype")("bool");
-  d["u_t"] = to_numpy(log.u_t);
-  d["euler_des"] = to_numpy(log.euler_des);
-  d["e_R"] = to_numpy(log.e_R);
-  d["e_Omega"] = to_numpy(log.e_Omega);
-  d["psi"] = to_numpy(log.psi);
-  d["det_R"] = to_numpy(log.det_R);
-  d["orthogonality"] = to_numpy(log.orthogonality);
-  d["care_status"] = py::cast(Eigen::VectorXi(log.care_status));
-  d["gain_held"] = py::cast(Eigen::VectorXi(log.gain_held));
-  if (log.reference.rows() > 0) d["reference"] = to_numpy(log.reference);
+  d["t"] = view(log->t, owner);
+  d["x"] = view(log->x, owner);
+  d["R"] = view(log->R, owner);
+  d["wrench_cmd"] = view(log->wrench_cmd, owner);
+  d["wrench_applied"] = view(log->wrench_applied, owner);
+  d["ct"] = view(log->ct, owner);
+  d["alpha"] = view(log->alpha, owner);
+  d["alpha_unsaturated"] = view(log->alpha_unsaturated, owner);
+  d["saturated"] = view(log->saturated, owner).attr("astype")("bool");
+  d["u_t"] = view(log->u_t, owner);
+  d["euler_des"] = view(log->euler_des, owner);
+  d["e_R"] = view(log->e_R, owner);
+  d["e_Omega"] = view(log->e_Omega, owner);
+  d["psi"] = view(log->psi, owner);
+  d["det_R"] = view(log->det_R, owner);
+  d["orthogonality"] = view(log->orthogonality, owner);
+  d["care_status"] = view(log->care_status, owner);
+  d["gain_held"] = view(log->gain_held, owner);
+  if (log->reference.rows() > 0) d["reference"] = view(log->reference, owner);
   return d;
 }
 
-py::dict result_to_dict(const sim::SimResult& r) {
+py::dict result_to_dict(sim::SimResult&& r) {
   py::dict d;
   d["ok"] = r.ok;
   d["message"] = r.message;
   d["failed_step"] = r.failed_step;
   d["steps_run"] = r.steps_run;
   d["wall_time_s"] = r.wall_time_s;
-  d["log"] = log_to_dict(r.log);
+  d["log"] = log_to_dict(std::move(r.log));
   return d;
 }
 
@@ -132,7 +152,7 @@ void bind_control(py::module_& m) {
           py::gil_scoped_release release;
           r = sim::run_regulation(params, controller, control_config, allocator_options, sim_config);
         }
-        return result_to_dict(r);
+        return result_to_dict(std::move(r));
       },
       "params"_a, "controller"_a, "control_config"_a, "allocator_options"_a, "sim_config"_a,
       "Run a regulation flip (section 6-2) in one call; returns ok, message, steps_run, "
@@ -147,7 +167,7 @@ void bind_control(py::module_& m) {
           py::gil_scoped_release release;
           r = sim::run_tracking(params, tracker, allocator_options, sim_config);
         }
-        return result_to_dict(r);
+        return result_to_dict(std::move(r));
       },
       "params"_a, "tracker"_a, "allocator_options"_a, "sim_config"_a,
       "Run the SDDRE tracking (section 6-1) forward in one call; the tracker holds the swept "

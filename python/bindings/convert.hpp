@@ -79,5 +79,6 @@ void bind_allocation(py::module_& m);
 void bind_riccati(py::module_& m);
 void bind_dre(py::module_& m);
 void bind_control(py::module_& m);
+void bind_bench(py::module_& m);
 
 }  // namespace vpflip::bindings

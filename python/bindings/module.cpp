@@ -225,4 +225,5 @@ PYBIND11_MODULE(_core, m) {
   vpflip::bindings::bind_riccati(m);
   vpflip::bindings::bind_dre(m);
   vpflip::bindings::bind_control(m);
+  vpflip::bindings::bind_bench(m);  // after bind_control: uses RegulationController
 }

@@ -7,7 +7,7 @@ import enum
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AllocationMode', 'AllocationResult', 'AllocatorOptions', 'AttitudeInputMatrixReading', 'AttitudeIntegrator', 'CareMethod', 'CareOptions', 'CareReport', 'CareSolver', 'CareStatus', 'DreLinearSolver', 'DreMethod', 'DreOptions', 'DreStorage', 'DreSubsystem', 'EulerModel', 'FixedPointSolver', 'FlipAxis', 'GainSchedule', 'InvalidArgument', 'KLiftReading', 'LambdaGuard', 'LambdaStatus', 'PaperSO3Model', 'PlantModel', 'QuadrotorParams', 'ReferenceTrajectory', 'RegulationConfig', 'RegulationController', 'RigidBodyModel', 'STATE_DIM', 'STATE_NAMES', 'SddreTracker', 'SddreTrackerConfig', 'SddreTrackerOutput', 'SimConfig', 'SolverError', 'StateIndex', 'StatefulAllocator', 'ThetaDesReading', 'ThrustProjectionReading', 'TrackingWeights', 'TranslationDragReading', 'TranslationInputReading', 'VariablePitchAllocator', 'WRENCH_DIM', 'WRENCH_NAMES', 'WrenchIndex', 'YawLaw', 'attitude_sdc', 'care', 'care_relative_residual', 'care_status_message', 'coriolis_matrix', 'euler_inertia_matrix', 'euler_rate_matrix', 'riccati_sweep', 'riccati_sweep_lti', 'run_regulation', 'run_tracking', 'so3', 'translation_sdc']
+__all__: list[str] = ['AllocationMode', 'AllocationResult', 'AllocatorOptions', 'AttitudeInputMatrixReading', 'AttitudeIntegrator', 'CareMethod', 'CareOptions', 'CareReport', 'CareSolver', 'CareStatus', 'DreLinearSolver', 'DreMethod', 'DreOptions', 'DreStorage', 'DreSubsystem', 'EulerModel', 'FixedPointSolver', 'FlipAxis', 'GainSchedule', 'InvalidArgument', 'KLiftReading', 'LambdaGuard', 'LambdaStatus', 'PaperSO3Model', 'PlantModel', 'QuadrotorParams', 'ReferenceTrajectory', 'RegulationConfig', 'RegulationController', 'RigidBodyModel', 'STATE_DIM', 'STATE_NAMES', 'SddreTracker', 'SddreTrackerConfig', 'SddreTrackerOutput', 'SimConfig', 'SolverError', 'StateIndex', 'StatefulAllocator', 'ThetaDesReading', 'ThrustProjectionReading', 'TrackingWeights', 'TranslationDragReading', 'TranslationInputReading', 'VariablePitchAllocator', 'WRENCH_DIM', 'WRENCH_NAMES', 'WrenchIndex', 'YawLaw', 'attitude_sdc', 'care', 'care_relative_residual', 'care_status_message', 'control_step_latency', 'coriolis_matrix', 'euler_inertia_matrix', 'euler_rate_matrix', 'riccati_sweep', 'riccati_sweep_lti', 'run_regulation', 'run_tracking', 'so3', 'translation_sdc']
 class SolverError(RuntimeError):
     pass
 class InvalidArgument(ValueError):
@@ -1056,7 +1056,7 @@ class CareOptions:
     """
     Tuning of the CARE solver (see riccati.hpp).
     """
-    def __init__(self, *, method: CareMethod = ..., primary: CareMethod = ..., warm_start: bool = True, reuse_factorization: bool = True, extrapolate_warm_start: bool = True, residual_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, refine_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-12, stability_margin: typing.SupportsFloat | typing.SupportsIndex = 1e-12, symmetry_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, psd_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_newton_steps: typing.SupportsInt | typing.SupportsIndex = 8, max_sign_iterations: typing.SupportsInt | typing.SupportsIndex = 60, max_doubling_iterations: typing.SupportsInt | typing.SupportsIndex = 60) -> None:
+    def __init__(self, *, method: CareMethod = ..., primary: CareMethod = ..., warm_start: bool = True, reuse_factorization: bool = True, extrapolate_warm_start: bool = True, residual_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, refine_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-12, polish_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-14, stability_margin: typing.SupportsFloat | typing.SupportsIndex = 1e-12, symmetry_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, psd_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_newton_steps: typing.SupportsInt | typing.SupportsIndex = 8, max_sign_iterations: typing.SupportsInt | typing.SupportsIndex = 60, max_doubling_iterations: typing.SupportsInt | typing.SupportsIndex = 60) -> None:
         ...
     @property
     def extrapolate_warm_start(self) -> bool:
@@ -1072,6 +1072,9 @@ class CareOptions:
         ...
     @property
     def method(self) -> CareMethod:
+        ...
+    @property
+    def polish_tolerance(self) -> float:
         ...
     @property
     def primary(self) -> CareMethod:
@@ -2160,6 +2163,10 @@ def care_relative_residual(A: typing.Any, B: typing.Any, Q: typing.Any, R: typin
 def care_status_message(status: CareStatus) -> str:
     """
     Static text of a CareStatus.
+    """
+def control_step_latency(controller: RegulationController = ..., steps: typing.SupportsInt | typing.SupportsIndex = 100000, warmup: typing.SupportsInt | typing.SupportsIndex = 1000, paced: bool = False) -> dict:
+    """
+    Latency of the regulation control step (controller update + allocation) in a 1 kHz closed loop flying the paper's flip (section 6-2; eq. 7 plant for GEOMETRIC, eq. 6 for GPGV), episodes of the 6 s run repeated until `steps` steps [-] are timed after `warmup` untimed ones [-]. paced=True starts each step on a real 1 kHz tick (10^5 steps take 100 s). Returns a dict: steps [-], p50_us, p99_us, p999_us, max_us, mean_us, min_us [us] (percentiles as numpy.percentile's default). Heap allocations are not counted here (vpflip_latency counts them). Raises ValueError for steps < 1 or warmup < 0.
     """
 def coriolis_matrix(params: QuadrotorParams, euler: typing.Any, euler_rate: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
     """

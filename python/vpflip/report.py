@@ -482,11 +482,18 @@ def _build(rep: Reproduction, *, version: str, overrides: dict[str, Any], figure
         rows.append([n, "ok" if r.ok else f"failed: {r.message}",
                      f"{m['final_position_error_m'] * 1e3:.2f}",
                      ", ".join(f"{v:.3f}" for v in m["final_euler_rad"]),
+                     ", ".join(f"{v:.3f}" for v in m["final_euler_from_R_rad"])
+                     if "final_euler_from_R_rad" in m else "(Euler plant)",
                      f"{m['blade_saturation_fraction'] * 100:.2f}",
                      f"{m['min_thrust_N']:.2f} .. {m['peak_thrust_N']:.2f}",
                      f"{m['steps']} x {m['dt_s'] * 1e3:g} ms", f"[`{n}/`]({n}/metrics.json)"])
     d.table(["run", "status", "final position error [mm]", "final (phi, theta, psi) [rad]",
-             "steps with a saturated blade [%]", "thrust [N]", "steps", "files"], rows)
+             "the same from the plant's R [rad]", "steps with a saturated blade [%]", "thrust [N]",
+             "steps", "files"], rows)
+    d.p("A run on the paper's eq. 7 plant (`simulation.plant = paper_eq7`, the geometric run) "
+        "integrates the Euler angles and R side by side, R with the Euler rates in place of body "
+        "rates, so the two attitudes drift apart during the flip; the final roll compared with the "
+        "paper is the Euler state, which is what its Fig. 13 plots.")
 
     d.h(2, "Timings of each stage")
     trows = []

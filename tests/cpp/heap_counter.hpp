@@ -7,10 +7,11 @@
 ///     solver.solve(A, B, Q, R);
 ///     EXPECT_EQ(c.allocations(), 0u);
 ///
-/// The counting allocator is defined once, in test_heap_counter.cpp, for the whole vpflip_tests
-/// executable: the global operator new/delete (all forms) are replaced, and on glibc the C
-/// allocator entry points (malloc, calloc, realloc, posix_memalign, aligned_alloc, memalign) are
-/// interposed as well, because Eigen's dynamic matrices allocate with std::malloc, not new.
+/// The counting allocator is defined once per executable, in heap_counter.cpp (linked into
+/// vpflip_tests and vpflip_latency): the global operator new/delete (all forms) are replaced,
+/// and on glibc the C allocator entry points (malloc, calloc, realloc, posix_memalign,
+/// aligned_alloc, memalign) are interposed as well, because Eigen's dynamic matrices allocate
+/// with std::malloc, not new.
 /// Counters are process-wide; read them before any gtest assertion inside the scope (an
 /// assertion may itself allocate).
 

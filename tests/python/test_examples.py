@@ -54,3 +54,14 @@ def test_readme_scenario_example_loads_and_runs(tmp_path):
     s = vpflip.load_scenario(tmp_path / "slow-flip.toml")
     assert s.name == "slow-flip" and s["flip"]["t2"] == 2.5 and s["weights"]["R_o"] == [2.0] * 3
     assert vpflip.simulate(s).ok
+
+
+def test_readme_links_and_gallery_images_exist():
+    import re
+
+    readme = (ROOT / "README.md").read_text()
+    targets = re.findall(r"\]\(([^)#\s]+)\)", readme)
+    assert any(t.endswith(".gif") for t in targets) and sum(t.endswith(".png") for t in targets) >= 3
+    for t in targets:
+        if not t.startswith("http"):
+            assert (ROOT / t).exists(), f"README links to {t}, which does not exist"

@@ -71,7 +71,11 @@ struct SimLog {
   Eigen::VectorXi gain_held;    ///< 1 where the last good gain was used
   Rows<kStateDim> reference;    ///< tracking runs: the reference x_ref(t_k) (empty otherwise)
 
+  /// Allocates `rows` rows (of every array but `reference`) without filling them: the loop
+  /// writes each row before it ends, and a run that stops early truncate()s to the rows written.
   void resize(int rows);
+  /// Keeps the first `rows` rows (of `reference` too when it is used).
+  void truncate(int rows);
   int rows() const { return static_cast<int>(t.size()); }
 };
 
@@ -90,6 +94,24 @@ struct SimResult {
 SimResult run_regulation(const QuadrotorParams& params, RegulationController controller,
                          const control::RegulationConfig& control_config,
                          const AllocatorOptions& allocator_options, const SimConfig& sim_config);
+
+/// Called by the closed loop around each control step: before_step(k) just before the
+/// controller's update at t_k = k dt, after_step(k) just after the allocation of its wrench.
+/// The latency harness (latency.hpp) times the steps with it. Called on the loop's thread;
+/// must not throw.
+class StepObserver {
+ public:
+  virtual ~StepObserver() = default;
+  virtual void before_step(int k) noexcept = 0;
+  virtual void after_step(int k) noexcept = 0;
+};
+
+/// run_regulation with `observer` called around every step's control and allocation
+/// (nullptr: none, the same as the overload above).
+SimResult run_regulation(const QuadrotorParams& params, RegulationController controller,
+                         const control::RegulationConfig& control_config,
+                         const AllocatorOptions& allocator_options, const SimConfig& sim_config,
+                         StepObserver* observer);
 
 /// Runs the SDDRE tracking of section 6-1: the tracker's gain schedules (already swept
 /// backward) in the forward loop, allocation and saturation in it, on the configured plant

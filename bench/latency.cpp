@@ -1,0 +1,171 @@
+// vpflip_latency: latency of the regulation control step (controller update + allocation) in a
+// 1 kHz closed loop flying the paper's flip (vpflip/latency.hpp), with the heap allocations made
+// inside the step calls counted by the replaced allocator of tests/cpp/heap_counter.cpp.
+//
+//   vpflip_latency [--steps N] [--warmup N] [--controller geometric|gpgv] [--paced]
+//                  [--json FILE] [--require-zero-allocations]
+//
+// Exit codes: 0 ok, 1 the run failed or (with --require-zero-allocations) a step allocated,
+// 2 bad input. Timings are printed, never asserted.
+#include <vpflip/errors.hpp>
+#include <vpflip/latency.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "heap_counter.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: vpflip_latency [--steps N] [--warmup N] [--controller geometric|gpgv] [--paced]\n"
+    "                      [--json FILE] [--require-zero-allocations]\n"
+    "  --steps N      timed control steps (default 100000, ~17 episodes of the 6 s flip)\n"
+    "  --warmup N     steps run first and not recorded (default 1000)\n"
+    "  --controller   geometric (default, eq. 7 plant) or gpgv (eq. 6 plant)\n"
+    "  --paced        start each step on a real 1 kHz tick (sleep_until); 10^5 steps take 100 s\n"
+    "  --json FILE    also write the figures as JSON\n"
+    "  --require-zero-allocations  exit 1 when any step call allocated\n";
+
+struct Args {
+  vpflip::latency::LatencyOptions options;
+  std::string json;
+  bool require_zero_allocations = false;
+};
+
+std::int64_t parse_count(const char* flag, const char* text) {
+  char* end = nullptr;
+  const long long v = std::strtoll(text, &end, 10);
+  if (end == text || *end != '\0') {
+    throw vpflip::InvalidArgument(std::string(flag) + " must be an integer, got '" + text + "'");
+  }
+  return v;
+}
+
+Args parse(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&]() -> const char* {
+      if (i + 1 >= argc) throw vpflip::InvalidArgument(arg + " needs a value");
+      return argv[++i];
+    };
+    if (arg == "--steps") {
+      a.options.steps = parse_count("--steps", value());
+    } else if (arg == "--warmup") {
+      a.options.warmup = parse_count("--warmup", value());
+    } else if (arg == "--controller") {
+      const std::string c = value();
+      if (c == "geometric") {
+        a.options.controller = vpflip::sim::RegulationController::kGeometric;
+      } else if (c == "gpgv") {
+        a.options.controller = vpflip::sim::RegulationController::kGpgv;
+      } else {
+        throw vpflip::InvalidArgument("--controller must be geometric or gpgv, got '" + c + "'");
+      }
+    } else if (arg == "--paced") {
+      a.options.paced = true;
+    } else if (arg == "--json") {
+      a.json = value();
+    } else if (arg == "--require-zero-allocations") {
+      a.require_zero_allocations = true;
+    } else if (arg == "-h" || arg == "--help") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else {
+      throw vpflip::InvalidArgument("unknown argument '" + arg + "'");
+    }
+  }
+  a.options.validate();
+  return a;
+}
+
+const char* controller_name(vpflip::sim::RegulationController c) {
+  return c == vpflip::sim::RegulationController::kGeometric ? "geometric" : "gpgv";
+}
+
+void write_json(const std::string& file, const Args& a, const vpflip::latency::LatencyStats& s) {
+  std::ofstream out(file);
+  if (!out) throw vpflip::InvalidArgument("--json: cannot write '" + file + "'");
+  out.precision(6);
+  out << std::fixed;
+  out << "{\n"
+      << "  \"controller\": \"" << controller_name(a.options.controller) << "\",\n"
+      << "  \"paced\": " << (a.options.paced ? "true" : "false") << ",\n"
+      << "  \"dt_s\": " << a.options.dt << ",\n"
+      << "  \"warmup\": " << a.options.warmup << ",\n"
+      << "  \"steps\": " << s.steps << ",\n"
+      << "  \"episodes\": " << s.episodes << ",\n"
+      << "  \"p50_us\": " << s.p50_us << ",\n"
+      << "  \"p99_us\": " << s.p99_us << ",\n"
+      << "  \"p999_us\": " << s.p999_us << ",\n"
+      << "  \"max_us\": " << s.max_us << ",\n"
+      << "  \"mean_us\": " << s.mean_us << ",\n"
+      << "  \"min_us\": " << s.min_us << ",\n"
+      << "  \"allocations\": " << s.allocations << ",\n"
+      << "  \"steps_with_allocations\": " << s.steps_with_allocations << ",\n"
+      << "  \"allocator_counts_malloc\": "
+      << (vpflip_test::heap_counter_sees_malloc() ? "true" : "false") << ",\n"
+      << "  \"missed_ticks\": " << s.missed_ticks << "\n"
+      << "}\n";
+  if (!out) throw vpflip::InvalidArgument("--json: cannot write '" + file + "'");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  try {
+    a = parse(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "vpflip_latency: " << e.what() << "\n" << kUsage;
+    return 2;
+  }
+  a.options.allocation_counter = &vpflip_test::heap_allocations_total;
+  vpflip::latency::LatencyStats s;
+  try {
+    std::vector<double> samples(static_cast<std::size_t>(a.options.steps));
+    s = vpflip::latency::measure_control_step_latency(a.options, samples.data(), samples.size());
+  } catch (const vpflip::InvalidArgument& e) {
+    std::cerr << "vpflip_latency: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "vpflip_latency: run failed: " << e.what() << "\n";
+    return 1;
+  }
+
+  std::printf("control step latency: %s SDRE + allocation, closed-loop flip, dt = %.0f ms%s\n",
+              controller_name(a.options.controller), a.options.dt * 1e3,
+              a.options.paced ? ", paced at 1 kHz" : "");
+  std::printf("steps %lld (+%lld warm-up) over %d episodes of %.0f s\n",
+              static_cast<long long>(s.steps), static_cast<long long>(a.options.warmup), s.episodes,
+              a.options.episode_s);
+  std::printf("p50 %.3f us  p99 %.3f us  p99.9 %.3f us  max %.3f us  (mean %.3f, min %.3f)\n",
+              s.p50_us, s.p99_us, s.p999_us, s.max_us, s.mean_us, s.min_us);
+  std::printf("heap allocations in the step calls: %zu (%lld steps; %s)\n", s.allocations,
+              static_cast<long long>(s.steps_with_allocations),
+              vpflip_test::heap_counter_sees_malloc() ? "operator new and malloc counted"
+                                                      : "operator new counted, malloc not");
+  if (a.options.paced) std::printf("missed ticks: %lld\n", static_cast<long long>(s.missed_ticks));
+
+  if (!a.json.empty()) {
+    try {
+      write_json(a.json, a, s);
+    } catch (const std::exception& e) {
+      std::cerr << "vpflip_latency: " << e.what() << "\n";
+      return 2;
+    }
+  }
+  if (a.require_zero_allocations && s.allocations != 0) {
+    std::cerr << "vpflip_latency: " << s.allocations
+              << " heap allocations inside the control step (required: 0)\n";
+    return 1;
+  }
+  return 0;
+}
