@@ -224,3 +224,16 @@ def test_written_files_get_the_usual_permissions(reproduced):
     os.umask(umask)
     for f in (out / "report.html", out / "tracking" / "metrics.json", out / "tracking" / "trajectory.csv"):
         assert stat.S_IMODE(f.stat().st_mode) == 0o666 & ~umask, f
+
+
+def test_bench_prints_the_latency_table_and_writes_json(tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--steps", "500", "--repeats", "1", "--json", str(out)]) == 0
+    text = capsys.readouterr().out
+    for name in ("geometric control step", "GPGV control step", "both backward sweeps",
+                 "6 s regulation run, C++ loop", "6 s regulation run, simulate()"):
+        assert name in text
+    rows = json.loads(out.read_text())
+    step = next(r for r in rows if r["name"] == "geometric control step")
+    assert 0 < step["median"] <= step["p99"] <= step["p999"] <= step["max"]
+    assert main(["bench", "--steps", "500", "--repeats", "1", "--json", str(out)]) == 2  # no overwrite

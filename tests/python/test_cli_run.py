@@ -55,3 +55,23 @@ def test_run_with_set_overrides_and_no_silent_overwrite(tmp_path, capsys):
 def test_bad_input_exits_2_with_a_message(tmp_path, capsys, argv, message):
     assert main(argv + (["--out", str(tmp_path / "x")] if argv[0] == "run" else [])) == 2
     assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "toml,message",
+    [
+        ("[simulaton]\ndt = 1e-3\n", "unknown table [simulaton]; did you mean 'simulation'?"),
+        ("[simulation]\ndt = \"fast\"\n", "simulation.dt = 'fast': must be a number"),
+        ("[simulation]\nplant = \"rigid\"\n", "must be one of paper_eq7, rigid_body, euler"),
+        ("[weights]\nQ_o = [1, 1, 1]\n", "weights.Q_o = [1, 1, 1]: must have 6 entries, got 3"),
+        ("[flip]\nt2 = 7.0\n", "flip.t2 = 7.0 must be <= simulation.t_final = 6.0"),
+        ("[simulation\ndt = 1e-3\n", "not valid TOML"),
+    ],
+)
+def test_every_validation_error_class_in_a_file_exits_2_before_anything_runs(tmp_path, capsys, toml, message):
+    f = tmp_path / "bad.toml"
+    f.write_text(toml)
+    out = tmp_path / "out"
+    assert main(["run", str(f), "--out", str(out)]) == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
