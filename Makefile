@@ -105,7 +105,8 @@ stubs: install
 
 # Regenerate docs/scenarios.md from the scenario schema (a test checks it is current).
 docs: install
-	$(PY) -c "from vpflip.scenario import schema_markdown; print(schema_markdown(), end='')" > docs/scenarios.md
+	$(PY) -c "from vpflip.scenario import schema_markdown; print(schema_markdown(), end='')" > docs/scenarios.md.tmp
+	mv docs/scenarios.md.tmp docs/scenarios.md
 
 # The README's gallery: three figures and the regulation animation from a fresh reproduction.
 GALLERY := docs/gallery

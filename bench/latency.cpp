@@ -3,13 +3,21 @@
 // inside the step calls counted by the replaced allocator of tests/cpp/heap_counter.cpp.
 //
 //   vpflip_latency [--steps N] [--warmup N] [--controller geometric|gpgv] [--paced]
-//                  [--json FILE] [--require-zero-allocations]
+//                  [--json FILE] [--require-zero-allocations] [--no-baseline]
+//
+// Beside the step it times a fixed, branch-free workload (6x6 products) calibrated to the step's
+// median, as many times and the same way: its tail is the machine's own jitter (preemption,
+// interrupts, a VM's stolen time), the floor under the step's p99.9 and max on this machine.
 //
 // Exit codes: 0 ok, 1 the run failed or (with --require-zero-allocations) a step allocated,
 // 2 bad input. Timings are printed, never asserted.
 #include <vpflip/errors.hpp>
 #include <vpflip/latency.hpp>
 
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -31,12 +39,14 @@ constexpr const char* kUsage =
     "  --controller   geometric (default, eq. 7 plant) or gpgv (eq. 6 plant)\n"
     "  --paced        start each step on a real 1 kHz tick (sleep_until); 10^5 steps take 100 s\n"
     "  --json FILE    also write the figures as JSON\n"
-    "  --require-zero-allocations  exit 1 when any step call allocated\n";
+    "  --require-zero-allocations  exit 1 when any step call allocated\n"
+    "  --no-baseline  skip the fixed-workload timing (the machine's jitter floor)\n";
 
 struct Args {
   vpflip::latency::LatencyOptions options;
   std::string json;
   bool require_zero_allocations = false;
+  bool baseline = true;
 };
 
 std::int64_t parse_count(const char* flag, const char* text) {
@@ -75,6 +85,8 @@ Args parse(int argc, char** argv) {
       a.json = value();
     } else if (arg == "--require-zero-allocations") {
       a.require_zero_allocations = true;
+    } else if (arg == "--no-baseline") {
+      a.baseline = false;
     } else if (arg == "-h" || arg == "--help") {
       std::cout << kUsage;
       std::exit(0);
@@ -90,7 +102,35 @@ const char* controller_name(vpflip::sim::RegulationController c) {
   return c == vpflip::sim::RegulationController::kGeometric ? "geometric" : "gpgv";
 }
 
-void write_json(const std::string& file, const Args& a, const vpflip::latency::LatencyStats& s) {
+/// `reps` rounds of fixed 6x6 products: the same instructions every call, no branches on data.
+double fixed_work(int reps, Eigen::Matrix<double, 6, 6>& X, const Eigen::Matrix<double, 6, 6>& A) {
+  for (int i = 0; i < reps; ++i) X = (A * X).eval() * 0.5 + A;
+  return X(0, 0);
+}
+
+/// The fixed workload timed `n` times with the step's clock, its size chosen so that its median
+/// matches `target_us` (the step's p50). Returns its statistics; `reps` gets the size used.
+vpflip::latency::LatencyStats machine_baseline(std::size_t n, double target_us, int& reps) {
+  using clock = std::chrono::steady_clock;
+  const Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Random() * 0.3;
+  Eigen::Matrix<double, 6, 6> X = A;
+  volatile double sink = 0.0;
+  auto time_once = [&](int r) {
+    const auto t0 = clock::now();
+    sink = sink + fixed_work(r, X, A);
+    return std::chrono::duration<double, std::micro>(clock::now() - t0).count();
+  };
+  std::vector<double> probe(2001);
+  for (double& v : probe) v = time_once(64);
+  std::nth_element(probe.begin(), probe.begin() + 1000, probe.end());
+  reps = std::max(1, static_cast<int>(64.0 * target_us / std::max(probe[1000], 1e-3) + 0.5));
+  std::vector<double> samples(n), scratch(n);
+  for (double& v : samples) v = time_once(reps);
+  return vpflip::latency::summarize(samples.data(), n, scratch.data());
+}
+
+void write_json(const std::string& file, const Args& a, const vpflip::latency::LatencyStats& s,
+                const vpflip::latency::LatencyStats* base, int base_reps) {
   std::ofstream out(file);
   if (!out) throw vpflip::InvalidArgument("--json: cannot write '" + file + "'");
   out.precision(6);
@@ -112,8 +152,14 @@ void write_json(const std::string& file, const Args& a, const vpflip::latency::L
       << "  \"steps_with_allocations\": " << s.steps_with_allocations << ",\n"
       << "  \"allocator_counts_malloc\": "
       << (vpflip_test::heap_counter_sees_malloc() ? "true" : "false") << ",\n"
-      << "  \"missed_ticks\": " << s.missed_ticks << "\n"
-      << "}\n";
+      << "  \"missed_ticks\": " << s.missed_ticks;
+  if (base != nullptr) {
+    out << ",\n  \"baseline\": {\"what\": \"fixed 6x6 products, " << base_reps
+        << " rounds, calibrated to the step's p50\", \"p50_us\": " << base->p50_us
+        << ", \"p99_us\": " << base->p99_us << ", \"p999_us\": " << base->p999_us
+        << ", \"max_us\": " << base->max_us << "}";
+  }
+  out << "\n}\n";
   if (!out) throw vpflip::InvalidArgument("--json: cannot write '" + file + "'");
 }
 
@@ -153,10 +199,18 @@ int main(int argc, char** argv) {
               vpflip_test::heap_counter_sees_malloc() ? "operator new and malloc counted"
                                                       : "operator new counted, malloc not");
   if (a.options.paced) std::printf("missed ticks: %lld\n", static_cast<long long>(s.missed_ticks));
+  vpflip::latency::LatencyStats base;
+  int base_reps = 0;
+  if (a.baseline) {
+    base = machine_baseline(static_cast<std::size_t>(s.steps), s.p50_us, base_reps);
+    std::printf("machine floor (fixed work of the same median, %d rounds of 6x6 products): "
+                "p50 %.3f us  p99 %.3f us  p99.9 %.3f us  max %.3f us\n",
+                base_reps, base.p50_us, base.p99_us, base.p999_us, base.max_us);
+  }
 
   if (!a.json.empty()) {
     try {
-      write_json(a.json, a, s);
+      write_json(a.json, a, s, a.baseline ? &base : nullptr, base_reps);
     } catch (const std::exception& e) {
       std::cerr << "vpflip_latency: " << e.what() << "\n";
       return 2;

@@ -196,6 +196,10 @@ def latency(exe: Path, controller: str, steps: int, raw: Path, repeats: int) -> 
     merged["allocations"] = sum(int(d["allocations"]) for d in runs)
     merged["repeats"] = repeats
     merged["p999_us_range"] = (min(d["p999_us"] for d in runs), max(d["p999_us"] for d in runs))
+    bases = [d["baseline"] for d in runs if "baseline" in d]
+    if bases:
+        merged["baseline"] = {k: statistics.median(b[k] for b in bases) for k in ("p50_us", "p99_us", "p999_us")}
+        merged["baseline"]["max_us"] = max(b["max_us"] for b in bases)
     return merged
 
 
@@ -482,6 +486,11 @@ def main(argv: list[str] | None = None) -> int:
                 how += f", from {fmt_time(lo * 1e-6)} to {fmt_time(hi * 1e-6)}"
             rows.append(row(g, f"{label} of {d['steps']} steps (vpflip_latency, {how})", fmt_time(d[key] * 1e-6),
                             fmt_target(target, "time"), met(d[key] * 1e-6, target)))
+        if "baseline" in d:  # the same timing of fixed, branch-free work: the machine's jitter floor
+            b = d["baseline"]
+            rows.append(row(g, "machine floor: a fixed workload (6x6 products) of the same median, timed "
+                            "the same way; p50 / p99 / p99.9 / max",
+                            " / ".join(fmt_time(b[k] * 1e-6) for k in ("p50_us", "p99_us", "p999_us", "max_us"))))
         target = LATENCY_TARGETS.get((c, "allocations"))
         counted = "operator new and malloc" if d.get("allocator_counts_malloc") else "operator new"
         rows.append(row(g, f"heap allocations inside the step calls ({counted} counted, warm-up included)",
@@ -520,7 +529,9 @@ def main(argv: list[str] | None = None) -> int:
               "`std::chrono::steady_clock` per step; the allocations are counted around each step "
               "call by a replaced global allocator. Google Benchmark figures are medians over the "
               "repetitions noted. The machine is shared: tail figures (p99.9, max) include preemption "
-              "by other processes.", ""]
+              "by other processes. The \"machine floor\" rows time a fixed, branch-free workload of "
+              "the same median in the same way: its tail is the machine's own jitter, so the step's "
+              "tail can be read against it.", ""]
     lines += table(rows, with_targets=True)
     lines += ["", f"Targets met: {sum(r['met'] == 'yes' for r in rows)} of "
               f"{sum(r['met'] in ('yes', '**no**') for r in rows)}"

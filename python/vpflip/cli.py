@@ -2,7 +2,8 @@
 
 Subcommands register themselves in ``SUBCOMMANDS`` (name -> function adding its parser); each
 parser sets ``handler``, a function ``(args) -> int``. Exit codes: 0 ok, 1 the run failed
-(diverged, solver failure), 2 bad input (including an output folder that would be overwritten).
+(diverged, solver failure), 2 bad input (including an output folder that would be overwritten),
+130 interrupted.
 
     vpflip trajectory [--tf S] [--start x,y,z,phi,theta,psi] [--end x,y,z[,phi,theta,psi]]
                       [--flip ANGLE] [--axis roll|pitch] [--out DIR] [--force] ...
@@ -152,6 +153,7 @@ def _add_trajectory(sub: Any) -> None:
 
 
 def _run_trajectory(args: argparse.Namespace) -> int:
+    from vpflip._io import atomic_write_text
     from vpflip.tpbvp import FlipProblem, solve_flip_trajectory
 
     def pose(v: list[float]) -> tuple[list[float], list[float]]:
@@ -180,7 +182,7 @@ def _run_trajectory(args: argparse.Namespace) -> int:
         figures = traj.save_figures(out / "figures", dt=args.dt, overwrite=True)
     summary["files"] = {"csv": csv_path.name,
                         "figures": [str(p.relative_to(out)) for p in figures.values()]}
-    (out / "trajectory.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    atomic_write_text(out / "trajectory.json", json.dumps(summary, indent=2) + "\n")
     st = traj.stats
     _say(args, f"vpflip trajectory: converged in {st.iterations} iterations, {st.nodes} nodes, "
          f"max residual {st.max_residual:.2e}, {st.wall_time_s:.2f} s"
@@ -391,7 +393,7 @@ def bench_figures(*, steps: int, repeats: int) -> list[dict[str, Any]]:
         st = _core.control_step_latency(controller=ctrl, steps=steps, warmup=min(1000, steps))
         rows.append({"name": label, "unit": "us", "median": st["p50_us"], "p99": st["p99_us"],
                      "p999": st["p999_us"], "max": st["max_us"],
-                     "note": f"{st['steps']} steps incl. allocation"})
+                     "note": f"{st['steps']} steps of control + blade allocation"})
     # the two backward sweeps of the tracking run, along a smooth flip reference
     s = load_scenario("tracking")
     params = params_from_scenario(s)
@@ -426,14 +428,14 @@ def bench_figures(*, steps: int, repeats: int) -> list[dict[str, Any]]:
 
 
 def _run_bench(args: argparse.Namespace) -> int:
+    if args.json is not None and args.json.exists():  # refuse before anything runs
+        raise FileExistsError(f"--json {str(args.json)!r} exists; refusing to overwrite it")
     prog = _progress(args)
     with prog.stage("timing the core"):
         rows = bench_figures(steps=args.steps, repeats=args.repeats)
     if args.json is not None:
         from vpflip._io import atomic_write_text
 
-        if args.json.exists():
-            raise FileExistsError(f"--json {str(args.json)!r} exists; refusing to overwrite it")
         atomic_write_text(args.json, json.dumps(rows, indent=2) + "\n")
     if not args.quiet:
         print(f"{'':32s} {'median':>10s} {'p99':>9s} {'p99.9':>9s} {'max':>9s}")
@@ -489,7 +491,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser = argparse.ArgumentParser(
         prog="vpflip", description="Acrobatic flips of variable-pitch quadrotors (paper runs, "
-        "optimal trajectories, benchmarks). Exit codes: 0 ok, 1 run failed, 2 bad input.",
+        "optimal trajectories, benchmarks). Exit codes: 0 ok, 1 run failed, 2 bad input, 130 "
+        "interrupted (Ctrl-C; no file is left half written).",
         epilog=_examples("vpflip reproduce --out out/", "vpflip scenarios",
                          "vpflip show regulation-geometric > mine.toml",
                          "vpflip run mine.toml --set flip.t2=2.5", "vpflip bench",
@@ -520,6 +523,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
     except _core.SolverError as exc:
+        print(f"{prog}: failed: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:  # a folder that cannot be made, a full disk: bad input or environment
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
+    except RuntimeError as exc:  # an external tool failed (ffmpeg)
         print(f"{prog}: failed: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:

@@ -14,6 +14,7 @@ dx, dy, dz [m/s], dphi, dtheta, dpsi [rad/s].
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Optional, Sequence, Union
 
@@ -21,6 +22,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from vpflip import _core
+from vpflip._io import atomic_write_bytes
 
 if TYPE_CHECKING:  # pragma: no cover
     from vpflip.tpbvp import FlipTrajectory
@@ -230,7 +232,9 @@ def save_figure(fig: Figure, *, path: Union[str, Path], overwrite: bool = False,
     if path.exists() and not overwrite:
         raise FileExistsError(f"{path} exists; pass overwrite=True to replace it")
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
+    buf = io.BytesIO()
+    fig.savefig(buf, dpi=dpi, format=(path.suffix.lstrip(".") or "png"))
+    atomic_write_bytes(path, buf.getvalue())  # never a half-written image
     return path
 
 

@@ -70,6 +70,12 @@ def _saturation_gap(ms: dict[str, dict[str, Any]]) -> Optional[float]:
     return None if g is None or b is None else 100.0 * (b - g)
 
 
+def _error_gap(ms: dict[str, dict[str, Any]]) -> Optional[float]:
+    g = ms.get("regulation-geometric", {}).get("final_position_error_m")
+    b = ms.get("regulation-gpgv", {}).get("final_position_error_m")
+    return None if g is None or b is None else 1e3 * (g - b)
+
+
 #: What the paper reports (section 7 text and Figs. 10-19), next to which vpflip's runs are shown.
 PAPER_REPORTED: tuple[Reported, ...] = (
     Reported("tracking", "final tracking error", "45 mm", "sec. 7, Fig. 10",
@@ -83,9 +89,12 @@ PAPER_REPORTED: tuple[Reported, ...] = (
     Reported("regulation-geometric", "final roll (commanded flip +pi)", "-pi (flipped the other way)",
              "sec. 7, Fig. 13", _metric("regulation-geometric", "final_euler_rad", index=0), "rad",
              _within(-math.pi, 0.05, "rad")),
-    Reported("regulation-gpgv", "final roll (commanded flip +pi)", "+pi (the commanded angle)",
-             "sec. 7, Fig. 13", _metric("regulation-gpgv", "final_euler_rad", index=0), "rad",
+    Reported("regulation-gpgv", "final roll (commanded flip +pi)",
+             "+pi (implied: only the geometric run is said to flip the other way)", "sec. 7, Fig. 13", _metric("regulation-gpgv", "final_euler_rad", index=0), "rad",
              _within(math.pi, 0.05, "rad")),
+    Reported("both regulation runs", "final position error, geometric minus GPGV",
+             "geometric larger (14.4 vs 4.4 mm)", "sec. 7", _error_gap, "mm",
+             lambda v: "matches" if v > 0 else "does not match"),
     Reported("regulation-geometric", "max |det R - 1| over the run", "stays at 1", "Fig. 18",
              _metric("regulation-geometric", "max_abs_det_R_minus_1"), "",
              lambda v: "matches" if v < 1e-6 else "drifts"),
@@ -97,31 +106,41 @@ PAPER_REPORTED: tuple[Reported, ...] = (
              lambda v: "matches" if v > 0 else "does not match"),
 )
 
-#: The paper's figures, in its order: (number, run or runs, caption, vpflip's file names).
-PAPER_FIGURES: tuple[tuple[int, str, str, tuple[str, ...]], ...] = (
-    (3, "tracking", "Translation states of the UAV in the Cartesian coordinate.", ("fig03_position.png",)),
-    (4, "tracking", "The UAV's orientation states.", ("fig04_orientation.png",)),
-    (5, "tracking", "Linear state velocities.", ("fig05_velocity.png",)),
-    (6, "tracking", "Angular velocities of the variable-pitch quadrotor.", ("fig06_rates.png",)),
+#: The paper's figures, in its order: (number, run or runs, caption, vpflip's file names, what
+#: the paper's text says the figure shows; "" where it says nothing beyond the caption).
+PAPER_FIGURES: tuple[tuple[int, str, str, tuple[str, ...], str], ...] = (
+    (3, "tracking", "Translation states of the UAV in the Cartesian coordinate.", ("fig03_position.png",), ""),
+    (4, "tracking", "The UAV's orientation states.", ("fig04_orientation.png",), ""),
+    (5, "tracking", "Linear state velocities.", ("fig05_velocity.png",),
+     "Initial and final velocities are zero (sec. 7)."),
+    (6, "tracking", "Angular velocities of the variable-pitch quadrotor.", ("fig06_rates.png",), ""),
     (7, "tracking", "The optimal trajectory tracking and configuration of the quadrotor during the flip.",
-     ("fig07_path3d.png",)),
-    (8, "tracking", "Total thrust, SDDRE.", ("fig08_thrust.png",)),
-    (9, "tracking", "Input torque, SDDRE.", ("fig09_torques.png",)),
-    (10, "tracking", "The error of the SDDRE closed-loop tracking.", ("fig10_tracking_error.png",)),
-    (11, "tracking", "Blade angles of the system in tracking simulation.", ("fig11_blades.png",)),
+     ("fig07_path3d.png",), "The flip is done very smoothly over the whole 3 s (sec. 7)."),
+    (8, "tracking", "Total thrust, SDDRE.", ("fig08_thrust.png",), ""),
+    (9, "tracking", "Input torque, SDDRE.", ("fig09_torques.png",), ""),
+    (10, "tracking", "The error of the SDDRE closed-loop tracking.", ("fig10_tracking_error.png",),
+     "Zero at the start, growing gradually to 45 mm at the end (sec. 7)."),
+    (11, "tracking", "Blade angles of the system in tracking simulation.", ("fig11_blades.png",),
+     "The blades start positive and go negative at 2.3 s to finish the flip (sec. 7)."),
     (12, "compare", "Cartesian coordinates of the quadcopter in regulation problem; geometric control "
-     "compared with GPGV.", ("fig12_position_compare.png",)),
+     "compared with GPGV.", ("fig12_position_compare.png",),
+     "Final errors 14.4 mm (geometric) and 4.4 mm (GPGV) (sec. 7)."),
     (13, "compare", "The orientation of the system for both geometric approach, and GPGV.",
-     ("fig13_orientation_compare.png",)),
+     ("fig13_orientation_compare.png",),
+     "The flip starts at 1 s and ends at 2 s; commanded pi, the geometric control flips -pi; geometric "
+     "is smoother, GPGV faster (sec. 7)."),
     (14, "both", "Flip maneuver and configuration of the UAV by (a) geometric control, and (b) GPGV.",
-     ("fig14_path3d.png",)),
+     ("fig14_path3d.png",), ""),
     (15, "compare", "Total thrust of the UAVs in flip, controlled by regulation approach.",
-     ("fig15_thrust_compare.png",)),
-    (16, "regulation-geometric", "Input moments of the geometric control approach.", ("fig16_torques.png",)),
-    (17, "both", "The angle of the blades for (a) geometric control, and (b) GPGV.", ("fig17_blades.png",)),
+     ("fig15_thrust_compare.png",), ""),
+    (16, "regulation-geometric", "Input moments of the geometric control approach.", ("fig16_torques.png",), ""),
+    (17, "both", "The angle of the blades for (a) geometric control, and (b) GPGV.", ("fig17_blades.png",),
+     "Geometric control avoids input saturation and sudden motions: less variation and saturation of "
+     "the blade angles (secs. 7, 8)."),
     (18, "regulation-geometric", "The determinant of the rotation matrix to check the correctness of "
-     "integration.", ("fig18_detR.png",)),
-    (19, "regulation-geometric", "Error function in the geometric control approach.", ("fig19_psi.png",)),
+     "integration.", ("fig18_detR.png",), ""),
+    (19, "regulation-geometric", "Error function in the geometric control approach.", ("fig19_psi.png",),
+     "The error function reduces to zero (sec. 7)."),
 )
 
 
@@ -390,7 +409,10 @@ def reproduce(out: str | Path, *, force: bool = False, figures: bool = True, ani
         tm["simulate() in all"] = total
         n_figs = 0
         if figures:
-            n_figs = 9 if s["scenario"]["kind"] == "tracking" else 8
+            from vpflip import figures as figs
+
+            n_figs = (figs.TRACKING_FIGURE_COUNT if s["scenario"]["kind"] == "tracking"
+                      else figs.REGULATION_FIGURE_COUNT)
         with prog.bar(f"{tag}: files" + (" and figures" if figures else ""), n_figs + 1) as bar:
             t0 = time.perf_counter()
             run.save(root / name, force=force, figures=figures, progress=bar)
@@ -500,7 +522,8 @@ def _build(rep: Reproduction, *, version: str, overrides: dict[str, Any], figure
     for n, tm in rep.timings.items():
         for stage, v in tm.items():
             trows.append([n, stage, _fmt_s(v)])
-    trows.append(["all", "runs, files and figures", _fmt_s(wall_s)])
+    trows.append(["all", "runs, files, figures" + (" and animations" if any(
+        n.endswith(".gif") for n in rep.files) else ""), _fmt_s(wall_s)])
     d.table(["run", "stage", "wall time"], trows)
     d.p("One call per run into the compiled core; the closed loop's own time is measured inside "
         "C++. `vpflip bench` measures the control step's latency.")
@@ -510,17 +533,22 @@ def _build(rep: Reproduction, *, version: str, overrides: dict[str, Any], figure
         "(docs/readings.md). Every reading a run used, its value, and why it is the default:")
     d.table(["reading", "value", "runs", "eq.", "why"], readings_table(ms))
 
-    anim = [p for n, p in rep.files.items() if n.endswith(".gif")]
+    anim = sorted(p for n, p in rep.files.items() if n.endswith(".gif"))
     if anim:
         d.h(2, "Animation")
-        d.images([(p.relative_to(rep.out).as_posix(), p.stem.replace("_", " ")) for p in sorted(anim)])
+        captions = {"animation_regulation": "regulation: geometric SDRE (left) and GPGV (right)",
+                    "animation_tracking": "SDDRE tracking of the optimal flip (dashed: the reference)"}
+        d.p("The body is drawn enlarged; its rotors are coloured by their blade pitch, the red line is "
+            "the thrust axis." + ("".join(f" MP4: [{p.with_suffix('.mp4').name}]({p.with_suffix('.mp4').name})."
+                                          for p in anim if p.with_suffix(".mp4").exists())))
+        d.images([(p.relative_to(rep.out).as_posix(), captions.get(p.stem, p.stem)) for p in anim])
 
     if figures:
         d.h(2, "Figures")
         d.p("In the paper's order. Figs. 3-11 are the SDDRE tracking run (section 6-1), Figs. 12-19 "
             "the regulation runs (section 6-2); where the paper compares the two controllers, "
             "geometric and GPGV are overlaid or side by side.")
-        for num, run, caption, fnames in PAPER_FIGURES:
+        for num, run, caption, fnames, says in PAPER_FIGURES:
             items: list[tuple[str, str]] = []
             if run == "compare":
                 items = [(f"figures/{f}", "geometric and GPGV") for f in fnames
@@ -534,5 +562,7 @@ def _build(rep: Reproduction, *, version: str, overrides: dict[str, Any], figure
                          if (rep.out / run / "figures" / f).exists()]
             if items:
                 d.h(3, f"Fig. {num}. {caption}")
+                if says:
+                    d.p(f"The paper: {says}")
                 d.images(items)
     return d

@@ -298,6 +298,12 @@ CROSS_CHECKS: tuple[CrossCheck, ...] = (
                lambda s: s["simulation"]["dt"] <= s["simulation"]["t_final"],
                lambda s: f"simulation.dt = {s['simulation']['dt']} must be <= simulation.t_final = "
                          f"{s['simulation']['t_final']}"),
+    CrossCheck("`simulation.t_final / simulation.dt <= 1e7` steps (the log keeps every step, about 0.6 kB each)",
+               lambda s: True,
+               lambda s: s["simulation"]["t_final"] / s["simulation"]["dt"] <= 1e7,
+               lambda s: f"simulation.t_final / simulation.dt = {s['simulation']['t_final']} / "
+                         f"{s['simulation']['dt']} = {s['simulation']['t_final'] / s['simulation']['dt']:.3g} "
+                         f"steps must be <= 1e7 (the log keeps every step, about 0.6 kB each)"),
     CrossCheck("tracking: `simulation.t_final <= trajectory.tf` (the reference ends there)",
                lambda s: s["scenario"]["kind"] == "tracking",
                lambda s: s["simulation"]["t_final"] <= s["trajectory"]["tf"] + 1e-12,

@@ -190,18 +190,31 @@ _INTERRUPT = textwrap.dedent("""
 """)
 
 
-@pytest.mark.parametrize("target", ["trajectory.csv", "metrics.json"])
-def test_an_interrupted_run_leaves_no_half_written_file(tmp_path, target):
+@pytest.mark.parametrize("command,target", [
+    (["run", "regulation-gpgv", "--no-figures"], "trajectory.csv"),
+    (["run", "regulation-gpgv", "--no-figures"], "metrics.json"),
+    (["trajectory", "--no-figures"], "trajectory.csv"),
+    (["trajectory", "--no-figures"], "trajectory.json"),
+])
+def test_an_interrupted_run_leaves_no_half_written_file(tmp_path, command, target):
     out = tmp_path / "run"
     script = tmp_path / "interrupt.py"
     script.write_text(_INTERRUPT.replace("{target}", target))
-    r = subprocess.run([sys.executable, str(script), target, "run", "regulation-gpgv", "--no-figures",
-                        "--out", str(out)], capture_output=True, text=True, timeout=120)
+    r = subprocess.run([sys.executable, str(script), target, *command, "--out", str(out)],
+                       capture_output=True, text=True, timeout=120)
     assert r.returncode == 130, r.stderr
     assert "interrupted" in r.stderr
     left = sorted(p.name for p in out.iterdir())
     assert target not in left and not [n for n in left if n.endswith(".tmp")], left
-    assert "metrics.json" not in left  # metrics.json is written last: no metrics without the data
+    if command[0] == "run":
+        assert "metrics.json" not in left  # written last: no metrics without the data
+
+
+def test_an_output_folder_that_cannot_be_made_exits_2(tmp_path, capsys):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    assert main(["run", "regulation-gpgv", "--no-figures", "--out", str(blocker / "sub")]) == 2
+    assert "error:" in capsys.readouterr().err
 
 
 def test_docs_scenarios_md_is_generated_from_the_schema():

@@ -65,6 +65,7 @@ def test_bad_input_exits_2_with_a_message(tmp_path, capsys, argv, message):
         ("[simulation]\nplant = \"rigid\"\n", "must be one of paper_eq7, rigid_body, euler"),
         ("[weights]\nQ_o = [1, 1, 1]\n", "weights.Q_o = [1, 1, 1]: must have 6 entries, got 3"),
         ("[flip]\nt2 = 7.0\n", "flip.t2 = 7.0 must be <= simulation.t_final = 6.0"),
+        ("[simulation]\ndt = 1e-9\n", "simulation.t_final / simulation.dt = 6.0 / 1e-09 = 6e+09 steps must be <= 1e7"),
         ("[simulation\ndt = 1e-3\n", "not valid TOML"),
     ],
 )

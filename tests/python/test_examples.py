@@ -65,3 +65,12 @@ def test_readme_links_and_gallery_images_exist():
     for t in targets:
         if not t.startswith("http"):
             assert (ROOT / t).exists(), f"README links to {t}, which does not exist"
+
+
+def test_readme_cpp_embedding_is_the_consumer_projects_code():
+    import textwrap
+
+    src = (ROOT / "examples" / "cpp_consumer" / "main.cpp").read_text()
+    body = textwrap.dedent(_block(src, "  // --- readme ---\n", "  // --- end ---"))
+    assert body.strip() and body.strip() in (ROOT / "README.md").read_text(), \
+        "README's C++ section differs from examples/cpp_consumer/main.cpp"

@@ -20,6 +20,7 @@ keeps the mesh small); if a direct solve fails, the end attitude is reached by c
 from __future__ import annotations
 
 import csv
+import io
 import math
 import time
 from dataclasses import asdict, dataclass, field
@@ -29,6 +30,7 @@ from typing import Any, Optional, Sequence, Union
 import numpy as np
 
 from vpflip import _core
+from vpflip._io import atomic_write_text
 from vpflip.tpbvp._cache import CompiledSystem, load_compiled_system
 from vpflip.tpbvp.problem import ArrayLike, FlipProblem
 
@@ -338,11 +340,12 @@ class FlipTrajectory:
         path.parent.mkdir(parents=True, exist_ok=True)
         names = list(cols)
         data = np.column_stack([cols[k] for k in names])
-        with path.open("w", newline="", encoding="utf-8") as fh:
-            w = csv.writer(fh)
-            w.writerow(names)
-            for row in data:
-                w.writerow([repr(float(v)) for v in row])
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(names)
+        for row in data:
+            w.writerow([repr(float(v)) for v in row])
+        atomic_write_text(path, buf.getvalue())  # no half-written CSV after an interrupt
         return path
 
     def save_figures(self, out_dir: Union[str, Path], *, dt: float = 0.01,
