@@ -77,6 +77,33 @@ BENCH_LABELS = {
     "BM_DreSweepsBoth": "both backward DRE sweeps (translation + attitude, CVODES)",
     "BM_TrackingRun3s": "3 s SDDRE tracking run (forward loop)",
 }
+PEER_LABELS = {
+    ("control_step", "ratio_peer_over_vpflip_median"): "geometric control step: peer / vpflip (medians)",
+    ("run", "ratio_peer_over_vpflip_simulate"): "6 s run: peer / vpflip.simulate()",
+    ("run", "ratio_peer_over_vpflip_cpp_loop"): "6 s run: peer / the C++ loop",
+    ("sweep", "translation", "ratio_peer_best_over_vpflip"): "translation sweep: peer's best solve_ivp / CVODES",
+    ("sweep", "attitude", "ratio_peer_best_over_vpflip"): "attitude sweep: peer's best solve_ivp / CVODES",
+    ("sweep_both", "ratio_peer_best_over_vpflip"): "both sweeps together: peer's best / CVODES",
+    ("tpbvp", "ratio_peer_over_vpflip"): "TPBVP: plain solve_bvp (FD Jacobian) / vpflip's cached solve",
+    ("simulate_overhead", "ratio_simulate_over_cpp_loop"): "simulate() from Python / the same run's C++ loop",
+}
+
+
+def plain_label(r: dict[str, str]) -> str:
+    """A short name for a row that carries one of the issue's targets."""
+    g, f = r["group"], r["figure"]
+    if g.startswith("control step"):
+        ctrl = "geometric" if "geometric" in g else "GPGV"
+        for prefix, what in (("p50", "median latency"), ("p99.9", "p99.9 latency"), ("heap", "heap allocations")):
+            if f.startswith(prefix):
+                return f"{ctrl} control step in the closed loop: {what}"
+    if g == "Google Benchmark":
+        return f.split(" (`", 1)[0]
+    if g.startswith("TPBVP"):
+        return "TPBVP solve, derivation cached"
+    return PEER_LABELS.get(tuple(f.split(" / ")), f)
+
+
 UNIT_SECONDS = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
 
 
@@ -455,7 +482,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
 
     build_dir = (ROOT / args.build_dir).resolve()
-    raw = ROOT / "build" / "benchmarks"
+    raw = ROOT / "build" / ("benchmarks-quick" if args.quick else "benchmarks")  # raw outputs (scratch)
     raw.mkdir(parents=True, exist_ok=True)
     load_start = os.getloadavg()[0]
     t_start = time.perf_counter()
@@ -521,6 +548,12 @@ def main(argv: list[str] | None = None) -> int:
     if args.quick:
         lines += ["", "**Quick smoke run (`--quick`): tiny repetitions and sizes; these figures are not "
                   "representative.**"]
+    targeted = [r for r in rows if r["met"] in ("yes", "**no**")]
+    lines += ["", "## The targets", "",
+              f"{sum(r['met'] == 'yes' for r in targeted)} of {len(targeted)} met. Each row is also in the "
+              "full table below, with how it was measured.", "",
+              "| figure | measured | target | met |", "| --- | --- | --- | --- |"]
+    lines += [f"| {plain_label(r)} | {r['value']} | {r['target']} | {r['met']} |" for r in targeted]
     lines += ["", "## Figures", "",
               "Times are wall-clock medians unless the row says otherwise (p99, max, ...). "
               "`vpflip_latency` times only the control step (controller update + allocation) of a "
@@ -553,7 +586,10 @@ def main(argv: list[str] | None = None) -> int:
     text = "\n".join(lines)
     check_no_paths(text)
     out = ROOT / args.out
-    out.write_text(text)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, out)  # never a half-written BENCHMARKS.md
     print(f"wrote {args.out}: {len(rows)} figures, {len(missed)} targets missed")
     return 0
 
