@@ -230,6 +230,17 @@ def latency(exe: Path, controller: str, steps: int, raw: Path, repeats: int) -> 
     return merged
 
 
+def paced_latency(exe: Path, steps: int, raw: Path) -> dict[str, Any]:
+    """vpflip_latency --paced: each step starts on a real 1 kHz tick (sleep_until), as a flight
+    loop's would, so caches and the CPU's clock see the idle time between steps."""
+    out = raw / "latency_geometric_paced.json"
+    r = run([str(exe), "--steps", str(steps), "--paced", "--no-baseline", "--json", str(out)],
+            raw / "latency_geometric_paced.log")
+    if r.returncode != 0:
+        raise SystemExit(f"write_benchmarks: vpflip_latency --paced failed with status {r.returncode}")
+    return json.loads(out.read_text())
+
+
 def tpbvp_solve(repeat: int) -> dict[str, Any]:
     import vpflip  # noqa: PLC0415  (after OPENBLAS_NUM_THREADS)
 
@@ -495,6 +506,7 @@ def main(argv: list[str] | None = None) -> int:
 
     steps = 2000 if args.quick else args.latency_steps
     lat = {c: latency(latency_exe, c, steps, raw, 1 if args.quick else 5) for c in ("geometric", "gpgv")}
+    paced = paced_latency(latency_exe, 500 if args.quick else 10000, raw)
     benches, context = google_benchmarks(bench_exe, args.quick, raw)
     print("+ TPBVP solves (vpflip.solve_flip_trajectory)", flush=True)
     tp = tpbvp_solve(2 if args.quick else 7)
@@ -522,6 +534,10 @@ def main(argv: list[str] | None = None) -> int:
         counted = "operator new and malloc" if d.get("allocator_counts_malloc") else "operator new"
         rows.append(row(g, f"heap allocations inside the step calls ({counted} counted, warm-up included)",
                         str(d["allocations"]), fmt_target(target, "count"), met(float(d["allocations"]), target)))
+    rows.append(row("control step, paced at 1 kHz (geometric)",
+                    f"p50 / p99 / p99.9 / max of {paced['steps']} steps, each on a real 1 ms tick "
+                    f"({paced['missed_ticks']} ticks missed; heap allocations {paced['allocations']})",
+                    " / ".join(fmt_time(paced[k] * 1e-6) for k in ("p50_us", "p99_us", "p999_us", "max_us"))))
     for b in benches:
         name = b["name"]
         label = BENCH_LABELS.get(name, name)

@@ -41,7 +41,7 @@ def test_write_benchmarks_quick_smoke(tmp_path):
     text = (ROOT / out).read_text()
     assert "Quick smoke run" in text and "## Machine" in text
     for figure in ("p50 of 2000 steps", "heap allocations inside the step calls", "BM_GeometricControlStep",
-                   "BM_DreSweepsBoth", "vpflip.solve_flip_trajectory", "machine floor",
+                   "BM_DreSweepsBoth", "vpflip.solve_flip_trajectory", "machine floor", "paced at 1 kHz",
                    "control_step / ratio_peer_over_vpflip_median"):
         assert figure in text, figure
     assert str(ROOT) not in text and str(Path.home()) not in text  # no path of the machine

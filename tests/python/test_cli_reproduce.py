@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[2]
 @pytest.fixture(scope="module")
 def reproduced(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduce") / "paper"
-    rc = main(["reproduce", "--out", str(out), "--quiet"])
+    rc = main(["reproduce", "--out", str(out), "--quiet", "--animate"])  # what `make demo` runs
     return rc, out
 
 
@@ -38,8 +38,9 @@ def test_reproduce_writes_each_run_and_both_reports(reproduced):
         assert (out / name / "metrics.json").is_file()
         assert (out / name / "trajectory.csv").is_file()
         assert sorted((out / name / "figures").glob("fig*.png"))
-    for f in ("report.md", "report.html", "summary.json"):
+    for f in ("report.md", "report.html", "summary.json", "animation_regulation.gif", "animation_tracking.gif"):
         assert (out / f).stat().st_size > 0
+    assert "## Animation" in (out / "report.md").read_text()
     assert not list(out.rglob("*.tmp")), "a temporary file was left behind"
 
 
@@ -93,7 +94,8 @@ def test_report_html_is_self_contained(reproduced):
     html = (out / "report.html").read_text()
     srcs = re.findall(r'src="([^"]*)"', html)
     assert len(srcs) >= 17 + 2  # Figs. 3-19, two of them side by side
-    assert all(s.startswith("data:image/png;base64,") for s in srcs)
+    assert all(s.startswith("data:image/png;base64,") or s.startswith("data:image/gif;base64,") for s in srcs)
+    assert sum(s.startswith("data:image/gif;base64,") for s in srcs) == 2  # the two animations
     assert "<table>" in html and "14.4 mm" in html
 
 
