@@ -170,12 +170,30 @@ def _draw_body(ax: Any, p: np.ndarray, R: np.ndarray, arm: float, rotor: float) 
     ax.plot(*np.column_stack([p, tip]), color="tab:red", linewidth=1.6)
 
 
+def body_samples(positions: np.ndarray, rotations: np.ndarray, n: int, length: float) -> np.ndarray:
+    """Indices of ``n`` samples evenly spaced along the motion, not along time: the measure is
+    the distance flown plus ``length`` [m] times the angle turned [rad], so the bodies spread
+    over the flip and do not pile up where the vehicle hovers. Always the first and the last."""
+    pos = np.asarray(positions, dtype=float)
+    Rs = np.asarray(rotations, dtype=float).reshape(pos.shape[0], 3, 3)
+    if pos.shape[0] <= 1 or n <= 1:
+        return np.zeros(min(n, pos.shape[0]), dtype=int)
+    step = np.linalg.norm(np.diff(pos, axis=0), axis=1)
+    cos = (np.einsum("kij,kij->k", Rs[:-1], Rs[1:]) - 1.0) / 2.0  # tr(R_k^T R_k+1) = 1 + 2 cos
+    step = step + length * np.arccos(np.clip(cos, -1.0, 1.0))
+    s = np.concatenate([[0.0], np.cumsum(step)])
+    if not s[-1] > 0:  # no motion at all: evenly in time
+        return np.linspace(0, pos.shape[0] - 1, n).round().astype(int)
+    return np.unique(np.searchsorted(s, np.linspace(0.0, s[-1], n), side="left").clip(0, pos.shape[0] - 1))
+
+
 def plot_path_3d(*, positions: Any, euler: Any = None, rotations: Any = None,
                  fig: Optional[Figure] = None,
                  label: Optional[str] = None, arm_length: float = 0.225, rotor_radius: float = 0.075,
                  body_scale: float = 1.5, n_bodies: int = 9, targets: Optional[Any] = None,
                  **line_kw: Any) -> Figure:
-    """Fig. 7: the 3-D path with the quadrotor drawn at ``n_bodies`` evenly spaced samples.
+    """Fig. 7: the 3-D path with the quadrotor drawn at ``n_bodies`` samples spread evenly along
+    the motion (distance flown and angle turned, see body_samples).
 
     Args:
         positions: (n, 3) [m]; the attitudes as either euler: (n, 3) ZYX angles [rad] (eq. 1),
@@ -191,10 +209,9 @@ def plot_path_3d(*, positions: Any, euler: Any = None, rotations: Any = None,
         raise ValueError("plot_path_3d needs exactly one of euler= or rotations=")
     if rotations is not None:
         Rs = np.asarray(rotations, dtype=float).reshape(pos.shape[0], 3, 3)
-        attitude = lambda k: Rs[k]  # noqa: E731
     else:
         eul = _as_2d("euler", euler, 3, pos.shape[0])
-        attitude = lambda k: _core.so3.from_euler_zyx(*eul[k])  # noqa: E731  (eq. 1)
+        Rs = np.array([_core.so3.from_euler_zyx(*e) for e in eul])  # eq. 1
     if fig is None:
         fig = Figure(figsize=(7.0, 6.0), layout="constrained")
         ax = fig.add_subplot(projection="3d")
@@ -206,9 +223,8 @@ def plot_path_3d(*, positions: Any, euler: Any = None, rotations: Any = None,
         ax = fig.axes[0]
     ax.plot(*pos.T, label=label, **line_kw)
     if n_bodies > 0:
-        for k in np.linspace(0, pos.shape[0] - 1, n_bodies).round().astype(int):
-            _draw_body(ax, pos[k], attitude(k), arm_length * body_scale,
-                       rotor_radius * body_scale)
+        for k in body_samples(pos, Rs, n_bodies, arm_length * body_scale):
+            _draw_body(ax, pos[k], Rs[k], arm_length * body_scale, rotor_radius * body_scale)
     if targets is not None:
         tg = np.atleast_2d(np.asarray(targets, dtype=float))
         ax.scatter(*tg.T, color="k", marker="x", s=30)

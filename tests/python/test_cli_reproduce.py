@@ -252,3 +252,18 @@ def test_bench_prints_the_latency_table_and_writes_json(tmp_path, capsys):
     step = next(r for r in rows if r["name"] == "geometric control step")
     assert 0 < step["median"] <= step["p99"] <= step["p999"] <= step["max"]
     assert main(["bench", "--steps", "500", "--repeats", "1", "--json", str(out)]) == 2  # no overwrite
+
+
+def test_run_animate_puts_the_other_regulation_controller_beside_it(tmp_path):
+    from PIL import Image
+
+    out = tmp_path / "anim"
+    assert main(["run", "regulation-gpgv", "--set", "simulation.t_final=2.0", "--no-figures",
+                 "--animate", "--quiet", "--out", str(out)]) == 0
+    with Image.open(out / "animation.gif") as two:
+        width_two = two.size[0]
+    single = tmp_path / "single"
+    assert main(["run", "tracking", "--set", "simulation.t_final=1.0", "--no-figures", "--animate",
+                 "--quiet", "--out", str(single)]) == 0
+    with Image.open(single / "animation.gif") as one:
+        assert width_two > 1.5 * one.size[0]  # two 3D panels side by side, against one
