@@ -36,17 +36,11 @@ std::vector<FlipSample> flip_path(int n) {
   return path;
 }
 
-control::RegulationConfig paper_config() {
-  control::RegulationConfig c;
-  c.target_position = Vec3(-3.0, 2.0, 1.0);
-  return c;
-}
-
 }  // namespace
 
 static void BM_GeometricControlStep(benchmark::State& state) {
   const auto p = QuadrotorParams::paper();
-  control::GeometricSdreController ctrl(p, paper_config());
+  control::GeometricSdreController ctrl(p, control::RegulationConfig::paper());
   const VariablePitchAllocator alloc(p);
   const auto path = flip_path(1000);
   control::ControlOutput out;
@@ -66,7 +60,7 @@ BENCHMARK(BM_GeometricControlStep);
 
 static void BM_GpgvControlStep(benchmark::State& state) {
   const auto p = QuadrotorParams::paper();
-  control::GpgvController ctrl(p, paper_config());
+  control::GpgvController ctrl(p, control::RegulationConfig::paper());
   const VariablePitchAllocator alloc(p);
   const auto path = flip_path(1000);
   control::ControlOutput out;
@@ -100,7 +94,7 @@ BENCHMARK(BM_Allocation);
 
 static void BM_RegulationRun6s(benchmark::State& state) {
   const auto p = QuadrotorParams::paper();
-  const auto c = paper_config();
+  const auto c = control::RegulationConfig::paper();
   sim::SimConfig cfg;
   const auto controller = state.range(0) == 0 ? sim::RegulationController::kGeometric
                                               : sim::RegulationController::kGpgv;

@@ -57,16 +57,20 @@ BENCH_TARGETS = {"BM_GeometricControlStep": ("<=", 5e-6),
                  "BM_RegulationRun6s/gpgv:1": ("<=", 50e-3),
                  "BM_DreSweepsBoth": ("<=", 10e-3)}
 TPBVP_TARGET = ("<=", 0.3)
-#: Targets on bench/compare.py's figures, by their key path in its JSON "timings" (issue 7).
+#: Targets on bench/compare.py's figures, by their key path in its JSON "timings" (issue 7),
+#: each with the plain name the targets table gives it.
 PEER_TARGETS = {
-    ("control_step", "ratio_peer_over_vpflip_median"): (">=", 100),
-    ("run", "ratio_peer_over_vpflip_simulate"): (">=", 100),
-    ("run", "ratio_peer_over_vpflip_cpp_loop"): (">=", 100),
-    ("sweep", "translation", "ratio_peer_best_over_vpflip"): (">=", 30),
-    ("sweep", "attitude", "ratio_peer_best_over_vpflip"): (">=", 30),
-    ("sweep_both", "ratio_peer_best_over_vpflip"): (">=", 30),
-    ("tpbvp", "ratio_peer_over_vpflip"): (">=", 3),
-    ("simulate_overhead", "ratio_simulate_over_cpp_loop"): ("<=", 1.10),
+    ("control_step", "ratio_peer_over_vpflip_median"): ((">=", 100), "geometric control step: peer / vpflip (medians)"),
+    ("run", "ratio_peer_over_vpflip_simulate"): ((">=", 100), "6 s run: peer / vpflip.simulate()"),
+    ("run", "ratio_peer_over_vpflip_cpp_loop"): ((">=", 100), "6 s run: peer / the C++ loop"),
+    ("sweep", "translation", "ratio_peer_best_over_vpflip"):
+        ((">=", 30), "translation sweep: peer's best solve_ivp / CVODES"),
+    ("sweep", "attitude", "ratio_peer_best_over_vpflip"):
+        ((">=", 30), "attitude sweep: peer's best solve_ivp / CVODES"),
+    ("sweep_both", "ratio_peer_best_over_vpflip"): ((">=", 30), "both sweeps together: peer's best / CVODES"),
+    ("tpbvp", "ratio_peer_over_vpflip"): ((">=", 3), "TPBVP: plain solve_bvp (FD Jacobian) / vpflip's cached solve"),
+    ("simulate_overhead", "ratio_simulate_over_cpp_loop"):
+        (("<=", 1.10), "simulate() from Python / the same run's C++ loop"),
 }
 BENCH_LABELS = {
     "BM_GeometricControlStep": "geometric control step + allocation (a flip-like path of 1000 states)",
@@ -77,18 +81,6 @@ BENCH_LABELS = {
     "BM_DreSweepsBoth": "both backward DRE sweeps (translation + attitude, CVODES)",
     "BM_TrackingRun3s": "3 s SDDRE tracking run (forward loop)",
 }
-PEER_LABELS = {
-    ("control_step", "ratio_peer_over_vpflip_median"): "geometric control step: peer / vpflip (medians)",
-    ("run", "ratio_peer_over_vpflip_simulate"): "6 s run: peer / vpflip.simulate()",
-    ("run", "ratio_peer_over_vpflip_cpp_loop"): "6 s run: peer / the C++ loop",
-    ("sweep", "translation", "ratio_peer_best_over_vpflip"): "translation sweep: peer's best solve_ivp / CVODES",
-    ("sweep", "attitude", "ratio_peer_best_over_vpflip"): "attitude sweep: peer's best solve_ivp / CVODES",
-    ("sweep_both", "ratio_peer_best_over_vpflip"): "both sweeps together: peer's best / CVODES",
-    ("tpbvp", "ratio_peer_over_vpflip"): "TPBVP: plain solve_bvp (FD Jacobian) / vpflip's cached solve",
-    ("simulate_overhead", "ratio_simulate_over_cpp_loop"): "simulate() from Python / the same run's C++ loop",
-}
-
-
 def plain_label(r: dict[str, str]) -> str:
     """A short name for a row that carries one of the issue's targets."""
     g, f = r["group"], r["figure"]
@@ -101,7 +93,8 @@ def plain_label(r: dict[str, str]) -> str:
         return f.split(" (`", 1)[0]
     if g.startswith("TPBVP"):
         return "TPBVP solve, derivation cached"
-    return PEER_LABELS.get(tuple(f.split(" / ")), f)
+    entry = PEER_TARGETS.get(tuple(f.split(" / ")))
+    return entry[1] if entry else f
 
 
 UNIT_SECONDS = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}
@@ -361,7 +354,7 @@ def compare_rows(res: dict[str, Any]) -> tuple[list[dict[str, str]], list[dict[s
             value: Any = res.get("timings", {})
             for k in key:
                 value = value.get(k) if isinstance(value, dict) else None
-            target = PEER_TARGETS[key]
+            target = PEER_TARGETS[key][0]
             r["target"] = fmt_target(target, "ratio")
             r["met"] = met(float(value) if isinstance(value, (int, float)) else None, target)
     for top, sub in res.items():  # any other section it may add later

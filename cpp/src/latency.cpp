@@ -10,12 +10,6 @@
 
 namespace vpflip::latency {
 
-control::RegulationConfig paper_regulation_config() {
-  control::RegulationConfig c;  // defaults: section 6-2's weights and the flip of eq. 30
-  c.target_position = Vec3(-3.0, 2.0, 1.0);
-  return c;
-}
-
 void LatencyOptions::validate() const {
   if (steps < 1 || steps > kMaxSteps) {
     throw InvalidArgument("steps must be in [1, " + std::to_string(kMaxSteps) + "], got " +

@@ -8,6 +8,12 @@
 
 namespace vpflip::control {
 
+RegulationConfig RegulationConfig::paper() {
+  RegulationConfig c;  // the defaults are section 6-2's weights and flip schedule
+  c.target_position = Vec3(-3.0, 2.0, 1.0);
+  return c;
+}
+
 namespace {
 
 template <int N>

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <optional>
 #include <sstream>
@@ -30,47 +31,16 @@ int SimConfig::steps() const { return static_cast<int>(std::lround(t_final / dt)
 
 void SimLog::resize(int n) {
   // No zero fill: 3.8 MB for the paper's 6 s run, every byte of which the loop overwrites.
-  t.resize(n);
-  x.resize(n, kStateDim);
-  R.resize(n, 9);
-  wrench_cmd.resize(n, 4);
-  wrench_applied.resize(n, 4);
-  ct.resize(n, 4);
-  alpha.resize(n, 4);
-  alpha_unsaturated.resize(n, 4);
-  saturated.resize(n, 4);
-  u_t.resize(n, 3);
-  euler_des.resize(n, 3);
-  e_R.resize(n, 3);
-  e_Omega.resize(n, 3);
-  psi.resize(n);
-  det_R.resize(n);
-  orthogonality.resize(n);
-  care_status.resize(n);
-  gain_held.resize(n);
+  // `reference` is sized by the loop, only for tracking runs.
+  for_each_array([n](const char* name, auto& a) {
+    if (std::strcmp(name, "reference") != 0) a.resize(n, a.cols());
+  });
 }
 
 void SimLog::truncate(int n) {
-  if (n >= rows()) return;
-  t.conservativeResize(n);
-  x.conservativeResize(n, Eigen::NoChange);
-  R.conservativeResize(n, Eigen::NoChange);
-  wrench_cmd.conservativeResize(n, Eigen::NoChange);
-  wrench_applied.conservativeResize(n, Eigen::NoChange);
-  ct.conservativeResize(n, Eigen::NoChange);
-  alpha.conservativeResize(n, Eigen::NoChange);
-  alpha_unsaturated.conservativeResize(n, Eigen::NoChange);
-  saturated.conservativeResize(n, Eigen::NoChange);
-  u_t.conservativeResize(n, Eigen::NoChange);
-  euler_des.conservativeResize(n, Eigen::NoChange);
-  e_R.conservativeResize(n, Eigen::NoChange);
-  e_Omega.conservativeResize(n, Eigen::NoChange);
-  psi.conservativeResize(n);
-  det_R.conservativeResize(n);
-  orthogonality.conservativeResize(n);
-  care_status.conservativeResize(n);
-  gain_held.conservativeResize(n);
-  if (reference.rows() > n) reference.conservativeResize(n, Eigen::NoChange);
+  for_each_array([n](const char*, auto& a) {
+    if (a.rows() > n) a.conservativeResize(n, a.cols());
+  });
 }
 
 namespace {

@@ -4,6 +4,8 @@
 #include <vpflip/control/regulation.hpp>
 #include <vpflip/sim.hpp>
 
+#include <cstring>
+
 namespace vpflip::bindings {
 
 using namespace pybind11::literals;
@@ -32,25 +34,10 @@ py::dict log_to_dict(sim::SimLog&& moved) {
   auto* log = new sim::SimLog(std::move(moved));
   const py::capsule owner(log, [](void* p) { delete static_cast<sim::SimLog*>(p); });
   py::dict d;
-  d["t"] = view(log->t, owner);
-  d["x"] = view(log->x, owner);
-  d["R"] = view(log->R, owner);
-  d["wrench_cmd"] = view(log->wrench_cmd, owner);
-  d["wrench_applied"] = view(log->wrench_applied, owner);
-  d["ct"] = view(log->ct, owner);
-  d["alpha"] = view(log->alpha, owner);
-  d["alpha_unsaturated"] = view(log->alpha_unsaturated, owner);
-  d["saturated"] = view(log->saturated, owner).attr("astype")("bool");
-  d["u_t"] = view(log->u_t, owner);
-  d["euler_des"] = view(log->euler_des, owner);
-  d["e_R"] = view(log->e_R, owner);
-  d["e_Omega"] = view(log->e_Omega, owner);
-  d["psi"] = view(log->psi, owner);
-  d["det_R"] = view(log->det_R, owner);
-  d["orthogonality"] = view(log->orthogonality, owner);
-  d["care_status"] = view(log->care_status, owner);
-  d["gain_held"] = view(log->gain_held, owner);
-  if (log->reference.rows() > 0) d["reference"] = view(log->reference, owner);
+  log->for_each_array([&](const char* name, const auto& a) {
+    if (a.rows() > 0 || std::strcmp(name, "reference") != 0) d[name] = view(a, owner);
+  });  // reference only for tracking runs
+  d["saturated"] = d["saturated"].attr("astype")("bool");  // per-rotor 0/1 flags
   return d;
 }
 

@@ -340,7 +340,7 @@ def _run_reproduce(args: argparse.Namespace) -> int:
     out = args.out if args.out is not None else Path("out") / (
         "reproduce-" + datetime.datetime.now().strftime("%Y%m%d-%H%M%S"))
     overrides = dict(parse_set(o) for o in args.overrides)
-    prepare_output_dir(out, force=args.force)  # refuse before anything runs
+    # reproduce() validates the scenarios, then refuses a non-empty --out, before anything runs
     rep = reproduce(out, force=args.force, figures=not args.no_figures, animate=args.animate,
                     overrides=overrides or None, progress=_progress(args))
     if not args.quiet:

@@ -384,18 +384,18 @@ def reproduce(out: str | Path, *, force: bool = False, figures: bool = True, ani
     from vpflip.simulation import simulate
 
     prog = progress if progress is not None else Progress(quiet=True)
-    root = prepare_out_dir(out, force=force)
     scenarios = {}
-    for name in runs:  # validate everything before anything runs
+    for name in runs:  # validate everything before anything runs or is created
         s = load_scenario(name)
         scenarios[name] = s.with_overrides(**overrides) if overrides else s
+    root = prepare_out_dir(out, force=force)
     results: dict[str, Any] = {}
     timings: dict[str, dict[str, float]] = {}
     files: dict[str, Path] = {}
     t_start = time.perf_counter()
     for i, (name, s) in enumerate(scenarios.items(), 1):
         tag = f"[{i}/{len(scenarios)}] {name}"
-        with prog.stage(f"{tag}: {'TPBVP, sweeps, loop' if s['scenario']['kind'] == 'tracking' else 'closed loop'}") as st:
+        with prog.stage(f"{tag}: {'TPBVP, sweeps, loop' if s['scenario']['kind'] == 'tracking' else 'closed loop'}"):
             t0 = time.perf_counter()
             run = simulate(s)
             total = time.perf_counter() - t0
@@ -407,13 +407,8 @@ def reproduce(out: str | Path, *, force: bool = False, figures: bool = True, ani
             tm["backward sweeps"] = float(m["sweep_time_s"])
         tm["closed loop (C++)"] = float(m["wall_time_s"])
         tm["simulate() in all"] = total
-        n_figs = 0
-        if figures:
-            from vpflip import figures as figs
-
-            n_figs = (figs.TRACKING_FIGURE_COUNT if s["scenario"]["kind"] == "tracking"
-                      else figs.REGULATION_FIGURE_COUNT)
-        with prog.bar(f"{tag}: files" + (" and figures" if figures else ""), n_figs + 1) as bar:
+        # save() reports its own total (files and figures) through the bar
+        with prog.bar(f"{tag}: files" + (" and figures" if figures else ""), 1) as bar:
             t0 = time.perf_counter()
             run.save(root / name, force=force, figures=figures, progress=bar)
             tm["files and figures"] = time.perf_counter() - t0

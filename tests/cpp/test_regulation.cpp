@@ -12,12 +12,6 @@ using namespace vpflip::control;
 
 namespace {
 
-RegulationConfig paper_config() {
-  RegulationConfig c;  // defaults are section 6-2's weights
-  c.target_position = Vec3(-3.0, 2.0, 1.0);
-  return c;
-}
-
 State at_rest(const Vec3& p) {
   State x = State::Zero();
   x.segment<3>(kPosition) = p;
@@ -39,7 +33,7 @@ TEST(TranslationLqr, GainSolvesEq26AndStabilises) {
 
 TEST(GeometricSdreController, AtTheTargetAndLevelItCommandsHoverAndNoTorque) {
   const auto p = QuadrotorParams::paper();
-  auto c = paper_config();
+  auto c = RegulationConfig::paper();
   c.desired.flip.enabled = false;
   GeometricSdreController ctrl(p, c);
   ControlOutput out;
@@ -52,7 +46,7 @@ TEST(GeometricSdreController, AtTheTargetAndLevelItCommandsHoverAndNoTorque) {
 
 TEST(GeometricSdreController, TorqueOpposesARollError) {
   const auto p = QuadrotorParams::paper();
-  auto c = paper_config();
+  auto c = RegulationConfig::paper();
   c.desired.flip.enabled = false;
   GeometricSdreController ctrl(p, c);
   ControlOutput out;
@@ -65,7 +59,7 @@ TEST(GeometricSdreController, TorqueOpposesARollError) {
 
 TEST(GeometricSdreController, KeepsTheLastGoodGainAndFlagsTheStepWhenTheSdcPairIsSingular) {
   const auto p = QuadrotorParams::paper();
-  auto c = paper_config();
+  auto c = RegulationConfig::paper();
   c.desired.flip.enabled = false;
   GeometricSdreController ctrl(p, c);
   ControlOutput out;
@@ -85,7 +79,7 @@ TEST(GeometricSdreController, KeepsTheLastGoodGainAndFlagsTheStepWhenTheSdcPairI
 
 TEST(GpgvController, SuddenFlipCommandsTheFullRollErrorAtT1) {
   const auto p = QuadrotorParams::paper();
-  auto c = paper_config();
+  auto c = RegulationConfig::paper();
   GpgvController ctrl(p, c);
   ControlOutput out;
   const State x = at_rest(c.target_position);
@@ -98,20 +92,20 @@ TEST(GpgvController, SuddenFlipCommandsTheFullRollErrorAtT1) {
 
 TEST(RegulationControllers, RejectWeightsThatAreNotDefinite) {
   const auto p = QuadrotorParams::paper();
-  auto c = paper_config();
+  auto c = RegulationConfig::paper();
   c.attitude.R(1, 1) = -1.0;
   EXPECT_THROW(GeometricSdreController(p, c), InvalidArgument);
-  c = paper_config();
+  c = RegulationConfig::paper();
   c.translation.Q(0, 0) = -1.0;
   EXPECT_THROW(GpgvController(p, c), InvalidArgument);
-  c = paper_config();
+  c = RegulationConfig::paper();
   c.desired.flip.t2 = 0.5;
   EXPECT_THROW(GeometricSdreController(p, c), InvalidArgument);
 }
 
 TEST(GeometricSdreController, ControlStepAllocatesNothing) {
   const auto p = QuadrotorParams::paper();
-  GeometricSdreController ctrl(p, paper_config());
+  GeometricSdreController ctrl(p, RegulationConfig::paper());
   ControlOutput out;
   State x = at_rest(Vec3::Zero());
   Mat3 R = Mat3::Identity();
@@ -129,7 +123,7 @@ TEST(GeometricSdreController, ControlStepAllocatesNothing) {
 
 TEST(GpgvController, ControlStepAllocatesNothing) {
   const auto p = QuadrotorParams::paper();
-  GpgvController ctrl(p, paper_config());
+  GpgvController ctrl(p, RegulationConfig::paper());
   ControlOutput out;
   State x = at_rest(Vec3::Zero());
   vpflip_test::HeapCounter counter;

@@ -10,12 +10,6 @@ using namespace vpflip;
 
 namespace {
 
-control::RegulationConfig paper_config() {
-  control::RegulationConfig c;
-  c.target_position = Vec3(-3.0, 2.0, 1.0);
-  return c;
-}
-
 void expect_every_row_finite(const sim::SimLog& log, double dt) {
   EXPECT_TRUE(log.t.allFinite());
   EXPECT_TRUE(log.x.allFinite());
@@ -34,7 +28,7 @@ void expect_every_row_finite(const sim::SimLog& log, double dt) {
 TEST(RunRegulation, AFinishedRunFillsEveryRowOfItsLog) {
   sim::SimConfig cfg;
   const auto r = sim::run_regulation(QuadrotorParams::paper(), sim::RegulationController::kGeometric,
-                                     paper_config(), AllocatorOptions{}, cfg);
+                                     control::RegulationConfig::paper(), AllocatorOptions{}, cfg);
   ASSERT_TRUE(r.ok) << r.message;
   EXPECT_EQ(r.steps_run, cfg.steps() + 1);
   EXPECT_EQ(r.log.rows(), r.steps_run);
@@ -47,7 +41,7 @@ TEST(RunRegulation, ARunThatFailsReturnsOnlyTheRowsItWroteAndSaysWhere) {
   sim::SimConfig cfg;
   cfg.dt = 0.2;  // far too coarse: R leaves SO(3) within the first steps
   const auto r = sim::run_regulation(QuadrotorParams::paper(), sim::RegulationController::kGeometric,
-                                     paper_config(), AllocatorOptions{}, cfg);
+                                     control::RegulationConfig::paper(), AllocatorOptions{}, cfg);
   ASSERT_FALSE(r.ok);
   EXPECT_GE(r.failed_step, 0);
   EXPECT_NE(r.message.find("step " + std::to_string(r.failed_step)), std::string::npos) << r.message;

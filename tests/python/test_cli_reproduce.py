@@ -172,6 +172,7 @@ def test_bad_input_to_reproduce_and_bench_exits_2(tmp_path, capsys, argv, messag
     assert main(argv + (["--out", str(out)] if argv[0] == "reproduce" else [])) == 2
     assert message in capsys.readouterr().err
     assert not out.exists() or not any(out.iterdir())
+    assert not out.exists()  # validation comes before the folder is made
 
 
 _INTERRUPT = textwrap.dedent("""

@@ -30,10 +30,6 @@ namespace vpflip::latency {
 /// after each step). Must not allocate or throw.
 using AllocationCounter = std::size_t (*)() noexcept;
 
-/// The paper's regulation flip (section 6-2, scenarios regulation-geometric/-gpgv): section 6-2's
-/// weights, the flip of eq. 30 (roll pi between 1 s and 2 s), origin to (-3, 2, 1) m.
-control::RegulationConfig paper_regulation_config();
-
 struct LatencyOptions {
   /// The regulation controller that flies. The plant is the one of its paper scenario: eq. 7
   /// (PlantModel::kPaperEq7) for the geometric SDRE, eq. 6 (PlantModel::kEuler) for GPGV.
@@ -49,7 +45,7 @@ struct LatencyOptions {
   double dt = 1e-3;         ///< control period and plant step [s]
   double episode_s = 6.0;   ///< length of one regulation episode [s] (the paper's 6 s run)
   QuadrotorParams params = QuadrotorParams::paper();
-  control::RegulationConfig control = paper_regulation_config();
+  control::RegulationConfig control = control::RegulationConfig::paper();
   AllocatorOptions allocator{};
   /// Read just before and just after each step call (outside the timed interval, inside the
   /// counted one); nullptr: allocations are not counted (LatencyStats::allocations_counted false).

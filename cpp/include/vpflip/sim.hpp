@@ -77,6 +77,37 @@ struct SimLog {
   /// Keeps the first `rows` rows (of `reference` too when it is used).
   void truncate(int rows);
   int rows() const { return static_cast<int>(t.size()); }
+
+  /// Calls f(name, array) for every array of the log, in member order (`reference` last): the one
+  /// list of the arrays, for resizing them and for handing them to Python by name.
+  template <typename F>
+  void for_each_array(F&& f) { visit(*this, f); }
+  template <typename F>
+  void for_each_array(F&& f) const { visit(*this, f); }
+
+ private:
+  template <typename Log, typename F>
+  static void visit(Log& log, F& f) {
+    f("t", log.t);
+    f("x", log.x);
+    f("R", log.R);
+    f("wrench_cmd", log.wrench_cmd);
+    f("wrench_applied", log.wrench_applied);
+    f("ct", log.ct);
+    f("alpha", log.alpha);
+    f("alpha_unsaturated", log.alpha_unsaturated);
+    f("saturated", log.saturated);
+    f("u_t", log.u_t);
+    f("euler_des", log.euler_des);
+    f("e_R", log.e_R);
+    f("e_Omega", log.e_Omega);
+    f("psi", log.psi);
+    f("det_R", log.det_R);
+    f("orthogonality", log.orthogonality);
+    f("care_status", log.care_status);
+    f("gain_held", log.gain_held);
+    f("reference", log.reference);
+  }
 };
 
 struct SimResult {

@@ -56,6 +56,10 @@ struct RegulationConfig {
   Vec3 target_position = Vec3::Zero();  ///< xi1_des [m]
   Vec3 target_velocity = Vec3::Zero();  ///< xi1dot_des [m/s]
   double e_R_floor = 1e-6;  ///< floor of e_R's denominator (reading "e_R_floor") [-]
+
+  /// Section 6-2 as the paper flies it: the defaults (its weights, the flip of eq. 30) and the
+  /// target (-3, 2, 1) m.
+  static RegulationConfig paper();
 };
 
 /// What one control step produced (all fixed size; written in place by update()).
