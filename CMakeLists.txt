@@ -1,5 +1,9 @@
 # vpflip: C++17 core (Eigen, SUNDIALS/CVODES) + optional pybind11 module.
-# The core target vpflip::core builds and installs with no Python anywhere.
+# Two libraries (docs/architecture.md):
+#   vpflip::control  Eigen only: parameters, SO(3), models, allocation, the per-step CARE, the
+#                    gain schedule and the controllers (what a flight computer runs);
+#   vpflip::core     adds CVODES (the backward Riccati sweep), the plants and the simulator.
+# Benchmark and test helpers are targets of their own (support/). Neither library needs Python.
 cmake_minimum_required(VERSION 3.18)
 project(vpflip VERSION 0.1.0 LANGUAGES CXX)
 
@@ -21,24 +25,39 @@ include(GNUInstallDirs)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvodes)
 
-file(GLOB VPFLIP_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
-add_library(vpflip_core STATIC ${VPFLIP_CORE_SOURCES})
-add_library(vpflip::core ALIAS vpflip_core)
-set_target_properties(vpflip_core PROPERTIES
-  EXPORT_NAME core
-  OUTPUT_NAME vpflip_core
-  POSITION_INDEPENDENT_CODE ON)
-target_include_directories(vpflip_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_compile_features(vpflip_core PUBLIC cxx_std_17)
-target_link_libraries(vpflip_core PUBLIC Eigen3::Eigen SUNDIALS::cvodes)
-target_compile_options(vpflip_core PRIVATE
-  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+# Sources by library: everything under cpp/src is vpflip::control except what needs CVODES or
+# belongs to simulation (the DRE sweep and its SUNDIALS kernels, plants, the simulator).
+file(GLOB_RECURSE VPFLIP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
+set(VPFLIP_CORE_ONLY "/cpp/src/(dre\\.cpp|riccati/(dre_|sundials_)[^/]*\\.cpp|plant/.*|sim/.*|control/sddre_sweep\\.cpp)$")
+set(VPFLIP_CONTROL_SOURCES ${VPFLIP_SOURCES})
+list(FILTER VPFLIP_CONTROL_SOURCES EXCLUDE REGEX "${VPFLIP_CORE_ONLY}")
+set(VPFLIP_CORE_SOURCES ${VPFLIP_SOURCES})
+list(FILTER VPFLIP_CORE_SOURCES INCLUDE REGEX "${VPFLIP_CORE_ONLY}")
+
+function(vpflip_library target alias)
+  add_library(${target} STATIC ${ARGN})
+  add_library(vpflip::${alias} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${alias} OUTPUT_NAME ${target}
+                        POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(${target}
+    PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+endfunction()
+
+vpflip_library(vpflip_control control ${VPFLIP_CONTROL_SOURCES})
+target_link_libraries(vpflip_control PUBLIC Eigen3::Eigen)
+vpflip_library(vpflip_core core ${VPFLIP_CORE_SOURCES})
+target_link_libraries(vpflip_core PUBLIC vpflip_control SUNDIALS::cvodes)
+
+# Test and benchmark helpers: the counting allocator and the latency harness (support/).
+add_subdirectory(support)
 
 if(NOT SKBUILD)
   include(CMakePackageConfigHelpers)
-  install(TARGETS vpflip_core EXPORT vpflipTargets
+  install(TARGETS vpflip_control vpflip_core EXPORT vpflipTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
     INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
@@ -61,7 +80,7 @@ if(VPFLIP_BUILD_PYTHON)
   find_package(pybind11 3.0 CONFIG REQUIRED)
   file(GLOB VPFLIP_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/bindings/*.cpp)
   pybind11_add_module(_core ${VPFLIP_BINDING_SOURCES})
-  target_link_libraries(_core PRIVATE vpflip::core)
+  target_link_libraries(_core PRIVATE vpflip::core vpflip::latency)
   if(SKBUILD)
     install(TARGETS _core DESTINATION vpflip)
     # The readings table ships with the package: the reproduction report quotes its "why".

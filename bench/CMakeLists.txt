@@ -5,16 +5,16 @@ file(GLOB VPFLIP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ben
 add_executable(vpflip_bench ${VPFLIP_BENCH_SOURCES})
 target_link_libraries(vpflip_bench PRIVATE vpflip::core benchmark::benchmark_main)
 
-# Control-loop latency harness (vpflip/latency.hpp): percentiles of the regulation step in a
-# closed-loop flip and the heap allocations inside the step calls, counted by the replaced
-# allocator it shares with the tests (tests/cpp/heap_counter.cpp).
-add_executable(vpflip_latency latency.cpp ${PROJECT_SOURCE_DIR}/tests/cpp/heap_counter.cpp)
-target_include_directories(vpflip_latency PRIVATE ${PROJECT_SOURCE_DIR}/tests/cpp)
-target_link_libraries(vpflip_latency PRIVATE vpflip::core)
+# Control-loop latency harness (vpflip/support/latency.hpp): percentiles of the regulation step
+# in a closed-loop flip and the heap allocations inside the step calls, counted by the replaced
+# allocator it shares with the tests (support/, vpflip_heap_counter).
+add_executable(vpflip_latency_tool latency.cpp)
+set_target_properties(vpflip_latency_tool PROPERTIES OUTPUT_NAME vpflip_latency)
+target_link_libraries(vpflip_latency_tool PRIVATE vpflip::latency vpflip_heap_counter)
 
 # Smoke tests: every benchmark runs a few iterations in the test command, so none rots.
 # No timing is asserted (timings belong in bench/, never in a test).
 if(VPFLIP_BUILD_TESTS)
   add_test(NAME BenchSmoke COMMAND vpflip_bench --benchmark_min_time=0.001)
-  add_test(NAME LatencySmoke COMMAND vpflip_latency --steps 2000 --require-zero-allocations)
+  add_test(NAME LatencySmoke COMMAND vpflip_latency_tool --steps 2000 --require-zero-allocations)
 endif()

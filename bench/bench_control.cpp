@@ -102,7 +102,7 @@ static void BM_RegulationRun6s(benchmark::State& state) {
   for (auto _ : state) {
     auto r = sim::run_regulation(p, controller, c, AllocatorOptions{}, cfg);
     if (!r.ok) state.SkipWithError(r.message.c_str());
-    benchmark::DoNotOptimize(r.log.x.data());
+    benchmark::DoNotOptimize(r.log.data("x"));
   }
 }
 BENCHMARK(BM_RegulationRun6s)->Arg(0)->Arg(1)->ArgNames({"gpgv"})->Unit(benchmark::kMillisecond);

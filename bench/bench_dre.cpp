@@ -14,6 +14,7 @@
 //    sundials_dense (SUNLinSol_Dense and SUNDIALS's own serial kernels, as Debian ships them),
 //    rk4 (fixed step 0.5 ms).
 //  - GainScheduleEvaluate, ReferenceEvaluate, SddreTrackerUpdate: per-call costs in the loop.
+#include <vpflip/control/sddre_sweep.hpp>
 #include <vpflip/control/sddre_tracker.hpp>
 #include <vpflip/dre.hpp>
 #include <vpflip/params.hpp>
@@ -151,7 +152,7 @@ void BM_ReferenceEvaluate(benchmark::State& state) {
 
 void BM_SddreTrackerUpdate(benchmark::State& state) {
   const auto params = vpflip::QuadrotorParams::paper();
-  const vpflip::control::SddreTracker tr(params, flip_reference());
+  const vpflip::control::SddreTracker tr = vpflip::control::sweep_sddre_tracker(params, flip_reference());
   vpflip::control::SddreTrackerOutput out;
   State x = flip_reference().evaluate(1.0);
   x(vpflip::kPhi) += 0.05;
@@ -168,7 +169,7 @@ void BM_SddreTrackerUpdate(benchmark::State& state) {
 /// the sweeps done beforehand (in the tracker's constructor).
 void BM_TrackingRun3s(benchmark::State& state) {
   const auto params = vpflip::QuadrotorParams::paper();
-  const vpflip::control::SddreTracker tr(params, flip_reference());
+  const vpflip::control::SddreTracker tr = vpflip::control::sweep_sddre_tracker(params, flip_reference());
   vpflip::sim::SimConfig cfg;
   cfg.plant = vpflip::sim::PlantModel::kEuler;
   cfg.t_final = 3.0;
@@ -176,7 +177,7 @@ void BM_TrackingRun3s(benchmark::State& state) {
   for (auto _ : state) {
     auto r = vpflip::sim::run_tracking(params, tr, vpflip::AllocatorOptions{}, cfg);
     if (!r.ok) state.SkipWithError(r.message.c_str());
-    benchmark::DoNotOptimize(r.log.x.data());
+    benchmark::DoNotOptimize(r.log.data("x"));
   }
 }
 

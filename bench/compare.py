@@ -47,7 +47,7 @@ import numpy as np  # noqa: E402
 
 import vpflip  # noqa: E402
 from vpflip import _core  # noqa: E402
-from vpflip import simulation as vp_sim  # noqa: E402
+from vpflip.core_config import build as build_core_config  # noqa: E402
 
 BENCH = Path(__file__).resolve().parent
 
@@ -316,11 +316,9 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
 
     # ---- the whole run, and the overhead of simulate() over the C++ loop --------------------
     print("whole run and simulate() overhead ...", flush=True)
-    params_s = vp_sim.params_from_scenario(scen)
-    ctrl = vp_sim._enum(_core.RegulationController, scen["scenario"]["controller"])
-    cfg = vp_sim.regulation_config(scen)
-    alloc = vp_sim.allocator_options(scen)
-    simc = vp_sim.sim_config(scen)
+    core_cfg = build_core_config(scen)
+    params_s, cfg, alloc, simc = core_cfg.params, core_cfg.regulation, core_cfg.allocator, core_cfg.sim
+    ctrl = _core.RegulationController.__members__[scen["scenario"]["controller"].upper()]
     sim_t, loop_t, core_t, core_loop_t = [], [], [], []
     for _ in range(rep_fast):  # interleaved, so load drifts hit all three alike
         t0 = time.perf_counter()

@@ -1,6 +1,6 @@
 // vpflip_latency: latency of the regulation control step (controller update + allocation) in a
 // 1 kHz closed loop flying the paper's flip (vpflip/latency.hpp), with the heap allocations made
-// inside the step calls counted by the replaced allocator of tests/cpp/heap_counter.cpp.
+// inside the step calls counted by the replaced allocator of tests/cpp/support/src/heap_counter.cpp.
 //
 //   vpflip_latency [--steps N] [--warmup N] [--controller geometric|gpgv] [--paced]
 //                  [--json FILE] [--require-zero-allocations] [--no-baseline]
@@ -12,7 +12,7 @@
 // Exit codes: 0 ok, 1 the run failed or (with --require-zero-allocations) a step allocated,
 // 2 bad input. Timings are printed, never asserted.
 #include <vpflip/errors.hpp>
-#include <vpflip/latency.hpp>
+#include <vpflip/support/latency.hpp>
 
 #include <Eigen/Dense>
 
@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "heap_counter.hpp"
+#include <vpflip/support/heap_counter.hpp>
 
 namespace {
 
@@ -151,7 +151,7 @@ void write_json(const std::string& file, const Args& a, const vpflip::latency::L
       << "  \"allocations\": " << s.allocations << ",\n"
       << "  \"steps_with_allocations\": " << s.steps_with_allocations << ",\n"
       << "  \"allocator_counts_malloc\": "
-      << (vpflip_test::heap_counter_sees_malloc() ? "true" : "false") << ",\n"
+      << (vpflip::support::heap_counter_sees_malloc() ? "true" : "false") << ",\n"
       << "  \"missed_ticks\": " << s.missed_ticks;
   if (base != nullptr) {
     out << ",\n  \"baseline\": {\"what\": \"fixed 6x6 products, " << base_reps
@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
     std::cerr << "vpflip_latency: " << e.what() << "\n" << kUsage;
     return 2;
   }
-  a.options.allocation_counter = &vpflip_test::heap_allocations_total;
+  a.options.allocation_counter = &vpflip::support::heap_allocations_total;
   vpflip::latency::LatencyStats s;
   try {
     std::vector<double> samples(static_cast<std::size_t>(a.options.steps));
@@ -196,7 +196,7 @@ int main(int argc, char** argv) {
               s.p50_us, s.p99_us, s.p999_us, s.max_us, s.mean_us, s.min_us);
   std::printf("heap allocations in the step calls: %zu (%lld steps; %s)\n", s.allocations,
               static_cast<long long>(s.steps_with_allocations),
-              vpflip_test::heap_counter_sees_malloc() ? "operator new and malloc counted"
+              vpflip::support::heap_counter_sees_malloc() ? "operator new and malloc counted"
                                                       : "operator new counted, malloc not");
   if (a.options.paced) std::printf("missed ticks: %lld\n", static_cast<long long>(s.missed_ticks));
   vpflip::latency::LatencyStats base;

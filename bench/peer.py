@@ -192,7 +192,7 @@ def setup_from_scenario(scenario: Any) -> RegulationSetup:
         params=params, target_position=tuple(tgt["position"]), target_velocity=tuple(tgt["velocity"]),
         psi_des=tgt["psi_des"], Q_t=q_t, R_t=tuple(w["R_t"]), Q_o=tuple(w["Q_o"]),
         R_o=tuple(w["R_o"]), flip_enabled=flip["enabled"], flip_value=flip["value"], t1=flip["t1"],
-        t2=flip["t2"], e_R_floor=s["readings"]["e_R_floor"], yaw_weight=s["allocation"]["w_yaw"],
+        t2=flip["t2"], e_R_floor=s["readings"]["e_R_floor"], yaw_weight=s["allocation"]["yaw_weight"],
         dt=sim["dt"], t_final=sim["t_final"], x0=tuple(x0),
         R0=tuple(euler_to_R(*sim["initial_euler"]).ravel()))
 

@@ -1,3 +1,4 @@
+#include <vpflip/constants.hpp>
 #include <vpflip/errors.hpp>
 #include <vpflip/so3.hpp>
 
@@ -117,8 +118,8 @@ Vec3 to_euler_zyx(const Mat3& R) {
   // and atan2(R(2,1), R(2,2)), these stay well conditioned up to and at the gimbal lock, so
   // from_euler_zyx(to_euler_zyx(R)) = R to round-off everywhere.
   const double ct_sq = R(0, 0) * R(0, 0) + R(1, 0) * R(1, 0);
-  // Gimbal lock (|cos theta| < 1e-14): only phi -/+ psi is defined; set psi = 0.
-  const double psi = (ct_sq > 1e-28) ? std::atan2(R(1, 0), R(0, 0)) : 0.0;
+  // Gimbal lock (|cos theta| < kGimbalLockCos): only phi -/+ psi is defined; set psi = 0.
+  const double psi = (ct_sq > kGimbalLockCos * kGimbalLockCos) ? std::atan2(R(1, 0), R(0, 0)) : 0.0;
   const double c = std::cos(psi), s = std::sin(psi);
   const double m00 = c * R(0, 0) + s * R(1, 0);  // = cos(theta) >= 0
   const double m11 = -s * R(0, 1) + c * R(1, 1);

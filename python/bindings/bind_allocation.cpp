@@ -1,6 +1,7 @@
 // Bindings of the variable-pitch allocation (allocation.hpp, paper eqs. 8-21). Thin: argument
 // conversion and docstrings only; the numerics are in cpp/src/allocation.cpp.
 #include "convert.hpp"
+#include "fields.hpp"
 
 #include <vpflip/allocation.hpp>
 #include <vpflip/errors.hpp>
@@ -36,30 +37,6 @@ const char* name_of(AllocationMode v) {
 
 }  // namespace
 
-namespace {
-
-/// AllocatorOptions from the keyword arguments both Python constructors take.
-AllocatorOptions make_options(YawLaw yaw_law, AllocationMode mode, double yaw_weight, double ct_floor,
-                              LambdaGuard lambda_guard, double lambda_min, double rcond_min,
-                              FixedPointSolver fixed_point_solver, int max_iterations,
-                              double tolerance, double relaxation) {
-             AllocatorOptions o;
-             o.yaw_law = yaw_law;
-             o.mode = mode;
-             o.yaw_weight = yaw_weight;
-             o.ct_floor = ct_floor;
-             o.lambda_guard = lambda_guard;
-             o.lambda_min = lambda_min;
-             o.rcond_min = rcond_min;
-             o.fixed_point_solver = fixed_point_solver;
-             o.max_iterations = max_iterations;
-             o.tolerance = tolerance;
-             o.relaxation = relaxation;
-  return o;
-}
-
-}  // namespace
-
 void bind_allocation(py::module_& m) {
   py::enum_<YawLaw>(m, "YawLaw", "Rotor yaw-torque law (reading 'allocation.yaw_law').")
       .value("SIGNED_SQRT", YawLaw::kSignedSqrt,
@@ -85,43 +62,9 @@ void bind_allocation(py::module_& m) {
       .value("CLAMPED", LambdaStatus::kClamped)
       .value("FALLBACK", LambdaStatus::kFallback);
 
-  const AllocatorOptions d;  // the one source of the defaults
-  py::class_<AllocatorOptions>(m, "AllocatorOptions",
-                               "Options of VariablePitchAllocator (see allocation.hpp for each reading).")
-      .def(py::init([](YawLaw yaw_law, AllocationMode mode, double yaw_weight, double ct_floor,
-                       LambdaGuard lambda_guard, double lambda_min, double rcond_min,
-                       FixedPointSolver fixed_point_solver, int max_iterations, double tolerance,
-                       double relaxation) {
-             AllocatorOptions o = make_options(yaw_law, mode, yaw_weight, ct_floor, lambda_guard,
-                                               lambda_min, rcond_min, fixed_point_solver,
-                                               max_iterations, tolerance, relaxation);
-             o.validate();
-             return o;
-           }),
-           py::kw_only(), "yaw_law"_a = d.yaw_law, "mode"_a = d.mode, "yaw_weight"_a = d.yaw_weight,
-           "ct_floor"_a = d.ct_floor, "lambda_guard"_a = d.lambda_guard, "lambda_min"_a = d.lambda_min,
-           "rcond_min"_a = d.rcond_min, "fixed_point_solver"_a = d.fixed_point_solver,
-           "max_iterations"_a = d.max_iterations, "tolerance"_a = d.tolerance,
-           "relaxation"_a = d.relaxation, "Validated options; defaults follow the paper.")
-      .def_readwrite("yaw_law", &AllocatorOptions::yaw_law, "yaw-torque law (eqs. 11/14)")
-      .def_readwrite("mode", &AllocatorOptions::mode, "ONE_STEP (paper) or CONVERGED")
-      .def_readwrite("yaw_weight", &AllocatorOptions::yaw_weight, "W_yaw of eq. 15 [-]")
-      .def_readwrite("ct_floor", &AllocatorOptions::ct_floor, "floor on |C_T| in F of eq. 17 [-]")
-      .def_readwrite("lambda_guard", &AllocatorOptions::lambda_guard, "LambdaGuard")
-      .def_readwrite("lambda_min", &AllocatorOptions::lambda_min, "smallest accepted Lambda_ii [-]")
-      .def_readwrite("rcond_min", &AllocatorOptions::rcond_min,
-                     "smallest accepted reciprocal condition of A Lambda^-1 A^T [-]")
-      .def_readwrite("fixed_point_solver", &AllocatorOptions::fixed_point_solver, "FixedPointSolver")
-      .def_readwrite("max_iterations", &AllocatorOptions::max_iterations, "CONVERGED: evaluation budget")
-      .def_readwrite("tolerance", &AllocatorOptions::tolerance, "CONVERGED: residual tolerance [-]")
-      .def_readwrite("relaxation", &AllocatorOptions::relaxation, "PICARD: relaxation in (0, 1]")
-      .def("validate", &AllocatorOptions::validate, "Raise ValueError naming the first bad option.")
-      .def("__repr__", [](const AllocatorOptions& o) {
-        std::ostringstream os;
-        os << "AllocatorOptions(yaw_law=" << name_of(o.yaw_law) << ", mode=" << name_of(o.mode)
-           << ", yaw_weight=" << o.yaw_weight << ", ct_floor=" << o.ct_floor << ")";
-        return os.str();
-      });
+  bind_fields<AllocatorOptions>(m, "AllocatorOptions",
+                                "Options of VariablePitchAllocator (see allocation.hpp for each reading).")
+      .def("validate", &AllocatorOptions::validate, "Raise ValueError naming the first bad option.");
 
   py::class_<AllocationResult>(m, "AllocationResult", "The output of one allocation (arrays are copies).")
       .def_property_readonly("ct", [](const AllocationResult& r) { return to_numpy(r.ct); },
@@ -158,20 +101,12 @@ void bind_allocation(py::module_& m) {
                                      "angles (eq. 21) -> saturation -> applied wrench (eq. 12). Immutable.")
       .def(py::init<const QuadrotorParams&, const AllocatorOptions&>(), "params"_a, "options"_a,
            "From parameters and an AllocatorOptions (both validated and copied).")
-      .def(py::init([](const QuadrotorParams& p, YawLaw yaw_law, AllocationMode mode, double yaw_weight,
-                       double ct_floor, LambdaGuard lambda_guard, double lambda_min, double rcond_min,
-                       FixedPointSolver fixed_point_solver, int max_iterations, double tolerance,
-                       double relaxation) {
-             return VariablePitchAllocator(
-                 p, make_options(yaw_law, mode, yaw_weight, ct_floor, lambda_guard, lambda_min,
-                                 rcond_min, fixed_point_solver, max_iterations, tolerance, relaxation));
+      .def(py::init([](const QuadrotorParams& p, const py::kwargs& options) {
+             // The keyword options go through AllocatorOptions' own constructor (its one field list).
+             const py::object o = py::type::of<AllocatorOptions>()(**options);
+             return VariablePitchAllocator(p, o.cast<AllocatorOptions>());
            }),
-           "params"_a, py::kw_only(), "yaw_law"_a = d.yaw_law, "mode"_a = d.mode,
-           "yaw_weight"_a = d.yaw_weight, "ct_floor"_a = d.ct_floor, "lambda_guard"_a = d.lambda_guard,
-           "lambda_min"_a = d.lambda_min, "rcond_min"_a = d.rcond_min,
-           "fixed_point_solver"_a = d.fixed_point_solver, "max_iterations"_a = d.max_iterations,
-           "tolerance"_a = d.tolerance, "relaxation"_a = d.relaxation,
-           "From parameters and keyword options (see AllocatorOptions); validated.")
+           "params"_a, "From parameters and keyword options (the fields of AllocatorOptions); validated.")
       .def("allocate",
            [](const VariablePitchAllocator& a, const py::object& wrench, const py::object& ct_prev) {
              const Wrench w = to_fixed<kWrenchDim, 1>(wrench, "wrench");

@@ -1,7 +1,9 @@
 // Bindings of the reference trajectory (reference.hpp), the backward differential Riccati sweep
 // (dre.hpp) and the SDDRE tracker (control/sddre_tracker.hpp). Conversions only; no numerics.
 #include "convert.hpp"
+#include "fields.hpp"
 
+#include <vpflip/control/sddre_sweep.hpp>
 #include <vpflip/control/sddre_tracker.hpp>
 #include <vpflip/dre.hpp>
 #include <vpflip/reference.hpp>
@@ -313,20 +315,8 @@ void bind_dre(py::module_& m) {
   using control::SddreTrackerConfig;
   using control::SddreTrackerOutput;
 
-  py::class_<SddreTrackerConfig>(m, "SddreTrackerConfig", "Configuration of SddreTracker.")
-      .def(py::init([](py::kwargs kw) {
-             SddreTrackerConfig c;
-             py::object self = py::cast(c);
-             set_kwargs(self, kw, "SddreTrackerConfig");
-             return self.cast<SddreTrackerConfig>();
-           }),
-           "Section 6-1's weights and default options, overridden by keyword arguments.")
-      .def_readwrite("translation_weights", &SddreTrackerConfig::translation)
-      .def_readwrite("attitude_weights", &SddreTrackerConfig::attitude)
-      .def_readwrite("sweep", &SddreTrackerConfig::sweep, "DreOptions of both sweeps")
-      .def_readwrite("drag", &SddreTrackerConfig::drag)
-      .def_readwrite("input", &SddreTrackerConfig::input)
-      .def_readwrite("attitude_input_matrix", &SddreTrackerConfig::attitude_input_matrix);
+  bind_fields<SddreTrackerConfig>(m, "SddreTrackerConfig",
+                                  "Configuration of SddreTracker (section 6-1's weights by default).");
 
   py::class_<SddreTrackerOutput>(m, "SddreTrackerOutput", "Output of SddreTracker.update().")
       .def_property_readonly("wrench", [](const SddreTrackerOutput& o) { return to_numpy(o.wrench); },
@@ -350,7 +340,7 @@ void bind_dre(py::module_& m) {
                        std::optional<SddreTrackerConfig> config) {
              const SddreTrackerConfig c = config ? *config : SddreTrackerConfig{};
              py::gil_scoped_release release;
-             return SddreTracker(params, reference, c);
+             return control::sweep_sddre_tracker(params, reference, c);
            }),
            "params"_a, "reference"_a, "config"_a = py::none(),
            "Runs both backward sweeps along the reference.")

@@ -24,7 +24,19 @@ from vpflip.tpbvp import (  # noqa: E402
 __all__ += ["EulerSingularityError", "FlipProblem", "FlipTrajectory", "TrajectorySolverError",
             "solve_flip_trajectory"]
 
+from vpflip.log import Log  # noqa: E402
+from vpflip.results import RunResult  # noqa: E402
 from vpflip.scenario import Scenario, ScenarioError, load_scenario  # noqa: E402
-from vpflip.simulation import RunResult, simulate, simulate_tracking  # noqa: E402
+from vpflip.simulation import simulate, simulate_tracking  # noqa: E402
 
-__all__ += ["RunResult", "Scenario", "ScenarioError", "load_scenario", "simulate", "simulate_tracking"]
+
+def save_run(run, out, *, force=False, figures=True, progress=None):
+    """Write a run's trajectory.csv, figures/ and metrics.json into `out` (vpflip.output.save_run;
+    imported on first use: it needs matplotlib)."""
+    from vpflip.output import save_run as _save_run
+
+    return _save_run(run, out, force=force, figures=figures, progress=progress)
+
+
+__all__ += ["Log", "RunResult", "Scenario", "ScenarioError", "load_scenario", "save_run", "simulate",
+            "simulate_tracking"]

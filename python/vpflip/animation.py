@@ -29,17 +29,18 @@ import tempfile
 from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
 from vpflip import _core
 from vpflip._io import atomic_write_bytes, new_file_mode
+from vpflip.log import EULER, POSITION
 
 if TYPE_CHECKING:  # pragma: no cover
     from PIL import Image as PILImage
 
-    from vpflip.simulation import RunResult
+    from vpflip.results import RunResult
 
 __all__ = ["animate_runs", "FlightAnimation", "DEFAULT_BODY_SCALE"]
 
@@ -85,13 +86,13 @@ def _check_positive(name: str, value: Any, *, integer: bool = False) -> None:
 
 
 def _run_kind(run: "RunResult") -> str:
-    return "tracking" if "reference" in run.log else str(run.scenario["scenario"]["kind"])
+    return run.kind
 
 
 def _panel_for(run: "RunResult", title: str, index: int) -> _Panel:
     log = getattr(run, "log", None)
-    if not isinstance(log, dict):
-        raise ValueError(f"runs[{index}] is not a RunResult (no log), got {type(run).__name__}")
+    if not isinstance(log, Mapping):
+        raise ValueError(f"runs[{index}] is not a RunResult with a log, got {type(run).__name__}")
     for key in ("t", "x", "alpha"):
         if key not in log:
             raise ValueError(f"runs[{index}].log has no {key!r} array")
@@ -104,7 +105,8 @@ def _panel_for(run: "RunResult", title: str, index: int) -> _Panel:
             f"runs[{index}] ({title}): log needs t (N,), x (N, 12) and alpha (N, 4) with N >= 2, "
             f"got t {t.shape}, x {x.shape}, alpha {alpha.shape}")
     # a diverged run: draw it up to its last finite sample
-    finite = np.isfinite(t) & np.isfinite(x[:, :6]).all(axis=1) & np.isfinite(alpha).all(axis=1)
+    finite = (np.isfinite(t) & np.isfinite(x[:, POSITION]).all(axis=1) & np.isfinite(x[:, EULER]).all(axis=1)
+              & np.isfinite(alpha).all(axis=1))
     metrics = getattr(run, "metrics", None) or {}
     so3 = bool(metrics.get("so3_plant", "R" in log)) and "R" in log
     if so3:
@@ -120,15 +122,15 @@ def _panel_for(run: "RunResult", title: str, index: int) -> _Panel:
         attitude = lambda k: Rs[k]  # noqa: E731
     else:
         # Euler plant: R is R_ZYX(phi, theta, psi) of the state (eq. 1)
-        eul = x[:, 3:6]
+        eul = x[:, EULER]
         attitude = lambda k: np.asarray(_core.so3.from_euler_zyx(*eul[k]))  # noqa: E731
     ref = None
     if "reference" in log:
-        ref = np.asarray(log["reference"], dtype=float)[:stop, :3]
+        ref = np.asarray(log["reference"], dtype=float)[:stop, POSITION]
         ref = ref[np.isfinite(ref).all(axis=1)]
     target = np.asarray(run.scenario["target"]["position"], dtype=float).reshape(3)
     step = max(1, stop // 1500)
-    return _Panel(title=title, t=t, pos=x[:, :3].copy(), alpha=alpha, attitude=attitude,
+    return _Panel(title=title, t=t, pos=x[:, POSITION].copy(), alpha=alpha, attitude=attitude,
                   reference=ref, target=target, path_idx=np.arange(0, stop, step))
 
 

@@ -179,7 +179,9 @@ def _run_trajectory(args: argparse.Namespace) -> int:
     summary = traj.summary()
     figures: dict[str, Path] = {}
     if not args.no_figures:
-        figures = traj.save_figures(out / "figures", dt=args.dt, overwrite=True)
+        from vpflip.plotting import save_trajectory_figures
+
+        figures = save_trajectory_figures(traj, out_dir=out / "figures", dt=args.dt, overwrite=True)
     summary["files"] = {"csv": csv_path.name,
                         "figures": [str(p.relative_to(out)) for p in figures.values()]}
     atomic_write_text(out / "trajectory.json", json.dumps(summary, indent=2) + "\n")
@@ -266,6 +268,7 @@ def _add_run(sub: Any) -> None:
 
 
 def _run_run(args: argparse.Namespace) -> int:
+    from vpflip.output import save_run
     from vpflip.scenario import load_scenario
     from vpflip.simulation import simulate
 
@@ -278,7 +281,7 @@ def _run_run(args: argparse.Namespace) -> int:
     with prog.stage(f"{s.name}: {'TPBVP, sweeps and tracking loop' if s['scenario']['kind'] == 'tracking' else 'closed loop'}"):
         run = simulate(s)
     with prog.bar(f"{s.name}: files" + ("" if args.no_figures else " and figures"), 1) as bar:
-        run.save(out, force=True, figures=not args.no_figures, progress=bar)
+        save_run(run, out, force=True, figures=not args.no_figures, progress=bar)
     m = run.metrics
     if not run.ok:
         print(f"vpflip run: failed: {run.message} (partial log written to {out})", file=sys.stderr)
@@ -372,65 +375,12 @@ def _add_bench(sub: Any) -> None:
     p.set_defaults(handler=_run_bench)
 
 
-def bench_figures(*, steps: int, repeats: int) -> list[dict[str, Any]]:
-    """The rows of ``vpflip bench``: name, median and spread [us or ms], what was timed."""
-    import statistics
-    import time
-
-    import numpy as np
-
-    from vpflip import _core
-    from vpflip.scenario import load_scenario
-    from vpflip.simulation import simulate, tracker_config, params_from_scenario
-
-    if steps < 100:
-        raise ValueError(f"--steps must be >= 100, got {steps}")
-    if repeats < 1:
-        raise ValueError(f"--repeats must be >= 1, got {repeats}")
-    rows: list[dict[str, Any]] = []
-    for label, ctrl in (("geometric control step", _core.RegulationController.GEOMETRIC),
-                        ("GPGV control step", _core.RegulationController.GPGV)):
-        st = _core.control_step_latency(controller=ctrl, steps=steps, warmup=min(1000, steps))
-        rows.append({"name": label, "unit": "us", "median": st["p50_us"], "p99": st["p99_us"],
-                     "p999": st["p999_us"], "max": st["max_us"],
-                     "note": f"{st['steps']} steps of control + blade allocation"})
-    # the two backward sweeps of the tracking run, along a smooth flip reference
-    s = load_scenario("tracking")
-    params = params_from_scenario(s)
-    t = np.linspace(0.0, 3.0, 3001)
-    ref = np.zeros((t.size, _core.STATE_DIM))
-    blend = 0.5 - 0.5 * np.cos(np.pi * t / 3.0)
-    ref[:, 0:3] = np.outer(blend, s["target"]["position"])
-    ref[:, 3] = np.pi * blend
-    ref[:, 6:9] = np.outer(np.gradient(blend, t), s["target"]["position"])
-    ref[:, 9] = np.pi * np.gradient(blend, t)
-    reference = _core.ReferenceTrajectory(times=t, states=ref)
-    cfg = tracker_config(s)
-    sweeps = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        _core.SddreTracker(params=params, reference=reference, config=cfg)
-        sweeps.append(time.perf_counter() - t0)
-    rows.append({"name": "both backward sweeps (3 s)", "unit": "ms", "median": 1e3 * statistics.median(sweeps),
-                 "min": 1e3 * min(sweeps), "note": f"CVODES BDF, {repeats} repeats"})
-    s6 = load_scenario("regulation-geometric")
-    loops, calls = [], []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        r = simulate(s6)
-        calls.append(time.perf_counter() - t0)
-        loops.append(r.metrics["wall_time_s"])
-    rows.append({"name": "6 s regulation run, C++ loop", "unit": "ms", "median": 1e3 * statistics.median(loops),
-                 "min": 1e3 * min(loops), "note": f"{r.metrics['steps']} steps, {repeats} repeats"})
-    rows.append({"name": "6 s regulation run, simulate()", "unit": "ms", "median": 1e3 * statistics.median(calls),
-                 "min": 1e3 * min(calls), "note": "the Python call, metrics included"})
-    return rows
-
-
 def _run_bench(args: argparse.Namespace) -> int:
     if args.json is not None and args.json.exists():  # refuse before anything runs
         raise FileExistsError(f"--json {str(args.json)!r} exists; refusing to overwrite it")
     prog = _progress(args)
+    from vpflip.benchmark import bench_figures
+
     with prog.stage("timing the core"):
         rows = bench_figures(steps=args.steps, repeats=args.repeats)
     if args.json is not None:

@@ -7,11 +7,17 @@ from typing import TYPE_CHECKING, Callable, Optional, Sequence
 
 import numpy as np
 
+from vpflip import _core
 from vpflip._io import atomic_write_bytes
+from vpflip.log import EULER, POSITION, RATES, VELOCITY
 from vpflip.plotting import plot_path_3d
 
+_T = int(_core.WrenchIndex.THRUST)
+_TAU = slice(int(_core.WrenchIndex.TAU_PHI), int(_core.WrenchIndex.TAU_PSI) + 1)
+_PHI_DES = 0  # euler_des columns: (phi, theta, psi)
+
 if TYPE_CHECKING:  # pragma: no cover
-    from vpflip.simulation import RunResult
+    from vpflip.results import RunResult
 
 
 def _plt():
@@ -59,8 +65,8 @@ def _lines(ax, t, ys, labels, ylabel, refs=None):
 
 def _thrust_figure(t, log, title: str, path: Path) -> Path:
     fig, ax = _plt().subplots(figsize=(7, 3.6))
-    ax.plot(t, log["wrench_cmd"][:, 0], color="0.6", lw=0.8, label="commanded")
-    ax.plot(t, log["wrench_applied"][:, 0], color="C0", label="applied (saturated blades)")
+    ax.plot(t, log["wrench_cmd"][:, _T], color="0.6", lw=0.8, label="commanded")
+    ax.plot(t, log["wrench_applied"][:, _T], color="C0", label="applied (saturated blades)")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("T_B [N]")
     ax.grid(alpha=0.3)
@@ -91,24 +97,24 @@ def regulation_figures(run: "RunResult", folder: str | Path, *,
     d = Path(folder)
     d.mkdir(parents=True, exist_ok=True)
     log, s = run.log, run.scenario
-    t, x = log["t"], log["x"]
+    t = log["t"]
     name = s.name
     target = s["target"]["position"]
     out = _Written(progress, REGULATION_FIGURE_COUNT)
 
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    _lines(ax, t, x[:, 0:3], ["x", "y", "z"], "position [m]", refs=target)
+    _lines(ax, t, log.position, ["x", "y", "z"], "position [m]", refs=target)
     ax.set_title(f"{name}: position (Fig. 12); dotted: target")
     out.append(_save(fig, d / "fig12_position.png"))
 
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    _lines(ax, t, x[:, 3:6], ["phi", "theta", "psi"], "Euler angles [rad]")
-    ax.plot(t, log["euler_des"][:, 0], "k--", lw=0.8, label="phi_des")
+    _lines(ax, t, log.euler, ["phi", "theta", "psi"], "Euler angles [rad]")
+    ax.plot(t, log["euler_des"][:, _PHI_DES], "k--", lw=0.8, label="phi_des")
     ax.legend(fontsize=8)
     ax.set_title(f"{name}: orientation (Fig. 13)")
     out.append(_save(fig, d / "fig13_orientation.png"))
 
-    fig = plot_path_3d(positions=x[:, :3], rotations=log["R"], arm_length=s["vehicle"]["arm_length"],
+    fig = plot_path_3d(positions=log.position, rotations=log["R"], arm_length=s["vehicle"]["arm_length"],
                        rotor_radius=s["vehicle"]["rotor_radius"], n_bodies=12, targets=[target])
     fig.axes[0].set_title(f"{name}: path and body (Fig. 14)")
     out.append(_save(fig, d / "fig14_path3d.png"))
@@ -116,7 +122,7 @@ def regulation_figures(run: "RunResult", folder: str | Path, *,
     out.append(_thrust_figure(t, log, f"{name}: total thrust (Fig. 15)", d / "fig15_thrust.png"))
 
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    _lines(ax, t, log["wrench_applied"][:, 1:4], ["tau_phi", "tau_theta", "tau_psi"], "applied torque [N m]")
+    _lines(ax, t, log["wrench_applied"][:, _TAU], ["tau_phi", "tau_theta", "tau_psi"], "applied torque [N m]")
     ax.set_title(f"{name}: input moments (Fig. 16)")
     out.append(_save(fig, d / "fig16_torques.png"))
 
@@ -154,11 +160,11 @@ def tracking_figures(run: "RunResult", folder: str | Path, *,
     name = s.name
     out = _Written(progress, TRACKING_FIGURE_COUNT)
 
-    def with_ref(cols, labels, ylabel, title, fname):
+    def with_ref(block, labels, ylabel, title, fname):
         fig, ax = plt.subplots(figsize=(7, 3.6))
-        for k, (c, lab) in enumerate(zip(cols, labels)):
-            ax.plot(t, x[:, c], color=f"C{k}", label=lab)
-            ax.plot(t, ref[:, c], color=f"C{k}", ls="--", lw=0.9)
+        for k, lab in enumerate(labels):
+            ax.plot(t, x[:, block][:, k], color=f"C{k}", label=lab)
+            ax.plot(t, ref[:, block][:, k], color=f"C{k}", ls="--", lw=0.9)
         ax.set_xlabel("t [s]")
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
@@ -166,15 +172,15 @@ def tracking_figures(run: "RunResult", folder: str | Path, *,
         ax.set_title(f"{name}: {title}; dashed: reference")
         out.append(_save(fig, d / fname))
 
-    with_ref([0, 1, 2], ["x", "y", "z"], "position [m]", "positions (Fig. 3)", "fig03_position.png")
-    with_ref([3, 4, 5], ["phi", "theta", "psi"], "Euler angles [rad]", "orientation (Fig. 4)", "fig04_orientation.png")
-    with_ref([6, 7, 8], ["dx", "dy", "dz"], "velocity [m/s]", "linear velocities (Fig. 5)", "fig05_velocity.png")
-    with_ref([9, 10, 11], ["dphi", "dtheta", "dpsi"], "Euler rates [rad/s]", "angular velocities (Fig. 6)", "fig06_rates.png")
+    with_ref(POSITION, ["x", "y", "z"], "position [m]", "positions (Fig. 3)", "fig03_position.png")
+    with_ref(EULER, ["phi", "theta", "psi"], "Euler angles [rad]", "orientation (Fig. 4)", "fig04_orientation.png")
+    with_ref(VELOCITY, ["dx", "dy", "dz"], "velocity [m/s]", "linear velocities (Fig. 5)", "fig05_velocity.png")
+    with_ref(RATES, ["dphi", "dtheta", "dpsi"], "Euler rates [rad/s]", "angular velocities (Fig. 6)", "fig06_rates.png")
 
     v = s["vehicle"]
-    fig = plot_path_3d(positions=ref[:, :3], euler=ref[:, 3:6], n_bodies=0, label="reference",
+    fig = plot_path_3d(positions=log.reference_position, euler=log.reference_euler, n_bodies=0, label="reference",
                        arm_length=v["arm_length"], rotor_radius=v["rotor_radius"], color="k", ls="--", lw=0.8)
-    plot_path_3d(positions=x[:, :3], euler=x[:, 3:6], fig=fig, label="tracked", arm_length=v["arm_length"],
+    plot_path_3d(positions=log.position, euler=log.euler, fig=fig, label="tracked", arm_length=v["arm_length"],
                  rotor_radius=v["rotor_radius"], targets=[s["target"]["position"]])
     fig.axes[0].set_title(f"{name}: path and body (Fig. 7)")
     out.append(_save(fig, d / "fig07_path3d.png"))
@@ -182,12 +188,12 @@ def tracking_figures(run: "RunResult", folder: str | Path, *,
     out.append(_thrust_figure(t, log, f"{name}: total thrust (Fig. 8)", d / "fig08_thrust.png"))
 
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    _lines(ax, t, log["wrench_applied"][:, 1:4], ["tau_phi", "tau_theta", "tau_psi"], "applied torque [N m]")
+    _lines(ax, t, log["wrench_applied"][:, _TAU], ["tau_phi", "tau_theta", "tau_psi"], "applied torque [N m]")
     ax.set_title(f"{name}: input torques (Fig. 9)")
     out.append(_save(fig, d / "fig09_torques.png"))
 
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    err = x[:, 0:3] - ref[:, 0:3]
+    err = log.position - log.reference_position
     _lines(ax, t, err * 1e3, ["e_x", "e_y", "e_z"], "position error [mm]")
     ax.plot(t, np.linalg.norm(err, axis=1) * 1e3, "k", lw=1.0, label="|e|")
     ax.legend(fontsize=8)
@@ -210,11 +216,11 @@ def comparison_figures(geometric: "RunResult", gpgv: "RunResult", folder: str | 
     runs = (("geometric", geometric, "-"), ("GPGV", gpgv, "--"))
     target = geometric.scenario["target"]["position"]
 
-    def overlay(cols, labels, ylabel, title, fname, refs=None):
+    def overlay(block, labels, ylabel, title, fname, refs=None):
         fig, ax = plt.subplots(figsize=(8, 4))
         for tag, r, ls in runs:
-            for k, (c, lab) in enumerate(zip(cols, labels)):
-                ax.plot(r.log["t"], r.log["x"][:, c], color=f"C{k}", ls=ls, label=f"{lab} {tag}")
+            for k, lab in enumerate(labels):
+                ax.plot(r.log["t"], r.log["x"][:, block][:, k], color=f"C{k}", ls=ls, label=f"{lab} {tag}")
         if refs is not None:
             for k, v in enumerate(refs):
                 ax.axhline(v, color=f"C{k}", ls=":", lw=0.8)
@@ -225,14 +231,14 @@ def comparison_figures(geometric: "RunResult", gpgv: "RunResult", folder: str | 
         ax.set_title(title)
         out.append(_save(fig, d / fname))
 
-    overlay([0, 1, 2], ["x", "y", "z"], "position [m]",
+    overlay(POSITION, ["x", "y", "z"], "position [m]",
             "position (Fig. 12): solid geometric, dashed GPGV, dotted target", "fig12_position_compare.png",
             refs=target)
-    overlay([3, 4, 5], ["phi", "theta", "psi"], "Euler angles [rad]",
+    overlay(EULER, ["phi", "theta", "psi"], "Euler angles [rad]",
             "orientation (Fig. 13): solid geometric, dashed GPGV", "fig13_orientation_compare.png")
     fig, ax = plt.subplots(figsize=(8, 4))
     for (tag, r, ls), color in zip(runs, ("C0", "C3")):
-        ax.plot(r.log["t"], r.log["wrench_applied"][:, 0], color=color, ls=ls, label=f"{tag} (applied)")
+        ax.plot(r.log["t"], r.log["wrench_applied"][:, _T], color=color, ls=ls, label=f"{tag} (applied)")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("T_B [N]")
     ax.grid(alpha=0.3)

@@ -23,6 +23,7 @@ from matplotlib.figure import Figure
 
 from vpflip import _core
 from vpflip._io import atomic_write_bytes
+from vpflip.log import EULER, POSITION, RATES, VELOCITY
 
 if TYPE_CHECKING:  # pragma: no cover
     from vpflip.tpbvp import FlipTrajectory
@@ -102,10 +103,14 @@ def plot_time_series(*, t: Any, values: Any, columns: Sequence[int], ylabels: Se
     return fig
 
 
+def _cols(block: slice) -> tuple[int, ...]:
+    return tuple(range(block.start, block.stop))
+
+
 def plot_positions(*, t: Any, states: Any, fig: Optional[Figure] = None,
                    label: Optional[str] = None, **line_kw: Any) -> Figure:
     """Fig. 3: x, y, z [m] against t [s] from (n, 12) states (eq. 5 order)."""
-    return plot_time_series(t=t, values=states, columns=(0, 1, 2),
+    return plot_time_series(t=t, values=states, columns=_cols(POSITION),
                             ylabels=("x [m]", "y [m]", "z [m]"), title="Translation states",
                             fig=fig, label=label, **line_kw)
 
@@ -113,7 +118,7 @@ def plot_positions(*, t: Any, states: Any, fig: Optional[Figure] = None,
 def plot_angles(*, t: Any, states: Any, fig: Optional[Figure] = None,
                 label: Optional[str] = None, **line_kw: Any) -> Figure:
     """Fig. 4: phi, theta, psi [rad] against t [s]."""
-    return plot_time_series(t=t, values=states, columns=(3, 4, 5),
+    return plot_time_series(t=t, values=states, columns=_cols(EULER),
                             ylabels=(r"$\phi$ [rad]", r"$\theta$ [rad]", r"$\psi$ [rad]"),
                             title="Orientation states", fig=fig, label=label, **line_kw)
 
@@ -121,7 +126,7 @@ def plot_angles(*, t: Any, states: Any, fig: Optional[Figure] = None,
 def plot_linear_velocities(*, t: Any, states: Any, fig: Optional[Figure] = None,
                            label: Optional[str] = None, **line_kw: Any) -> Figure:
     """Fig. 5: dx, dy, dz [m/s] against t [s]."""
-    return plot_time_series(t=t, values=states, columns=(6, 7, 8),
+    return plot_time_series(t=t, values=states, columns=_cols(VELOCITY),
                             ylabels=(r"$\dot x$ [m/s]", r"$\dot y$ [m/s]", r"$\dot z$ [m/s]"),
                             title="Linear velocities", fig=fig, label=label, **line_kw)
 
@@ -130,7 +135,7 @@ def plot_angular_velocities(*, t: Any, states: Any, fig: Optional[Figure] = None
                             label: Optional[str] = None, **line_kw: Any) -> Figure:
     """Fig. 6: dphi, dtheta, dpsi [rad/s] against t [s]."""
     return plot_time_series(
-        t=t, values=states, columns=(9, 10, 11),
+        t=t, values=states, columns=_cols(RATES),
         ylabels=(r"$\dot\phi$ [rad/s]", r"$\dot\theta$ [rad/s]", r"$\dot\psi$ [rad/s]"),
         title="Angular velocities", fig=fig, label=label, **line_kw)
 
@@ -149,7 +154,7 @@ def plot_torques(*, t: Any, torques: Any, fig: Optional[Figure] = None,
                  label: Optional[str] = None, **line_kw: Any) -> Figure:
     """Fig. 9: tau_phi, tau_theta, tau_psi [N m] against t [s] from an (n, 3) array."""
     return plot_time_series(
-        t=t, values=torques, columns=(0, 1, 2),
+        t=t, values=torques, columns=_cols(POSITION),
         ylabels=(r"$\tau_\phi$ [N m]", r"$\tau_\theta$ [N m]", r"$\tau_\psi$ [N m]"),
         title="Input torques", fig=fig, label=label, **line_kw)
 
@@ -272,11 +277,11 @@ def save_trajectory_figures(traj: "FlipTrajectory", *, out_dir: Union[str, Path]
         "fig4_angles": plot_angles(t=t, states=x, label="TPBVP"),
         "fig5_linear_velocities": plot_linear_velocities(t=t, states=x, label="TPBVP"),
         "fig6_angular_velocities": plot_angular_velocities(t=t, states=x, label="TPBVP"),
-        "fig7_path_3d": plot_path_3d(positions=x[:, :3], euler=x[:, 3:6], label="TPBVP",
+        "fig7_path_3d": plot_path_3d(positions=x[:, POSITION], euler=x[:, EULER], label="TPBVP",
                                      arm_length=p.arm_length, rotor_radius=p.rotor_radius,
-                                     targets=np.vstack([traj.problem.x0[:3], traj.problem.xf[:3]])),
+                                     targets=np.vstack([traj.problem.x0[POSITION], traj.problem.xf[POSITION]])),
         "fig8_thrust": plot_thrust(t=t, thrust=traj.thrust(t), label="TPBVP (eq. 40)"),
-        "fig9_torques": plot_torques(t=t, torques=u[:, 3:], label="TPBVP"),
+        "fig9_torques": plot_torques(t=t, torques=u[:, 3:], label="TPBVP"),  # u = (U, tau_B)
     }
     out = Path(out_dir)
     return {name: save_figure(f, path=out / f"{name}.png", overwrite=overwrite)

@@ -380,6 +380,7 @@ def reproduce(out: str | Path, *, force: bool = False, figures: bool = True, ani
     checks, e.g. a coarser step); the report says so. A non-empty ``out`` is refused unless
     ``force``."""
     from vpflip import __version__
+    from vpflip.output import save_run
     from vpflip.scenario import load_scenario
     from vpflip.simulation import simulate
 
@@ -407,10 +408,10 @@ def reproduce(out: str | Path, *, force: bool = False, figures: bool = True, ani
             tm["backward sweeps"] = float(m["sweep_time_s"])
         tm["closed loop (C++)"] = float(m["wall_time_s"])
         tm["simulate() in all"] = total
-        # save() reports its own total (files and figures) through the bar
+        # save_run() reports its own total (files and figures) through the bar
         with prog.bar(f"{tag}: files" + (" and figures" if figures else ""), 1) as bar:
             t0 = time.perf_counter()
-            run.save(root / name, force=force, figures=figures, progress=bar)
+            save_run(run, root / name, force=force, figures=figures, progress=bar)
             tm["files and figures"] = time.perf_counter() - t0
         results[name] = run
         timings[name] = tm

@@ -13,10 +13,11 @@ import copy
 import difflib
 import math
 import re
+import warnings
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Mapping
 
 try:  # Python >= 3.11
     import tomllib
@@ -24,163 +25,16 @@ except ModuleNotFoundError:  # pragma: no cover
     import tomli as tomllib  # type: ignore[no-redef]
 
 
+from vpflip._schema import CROSS_CHECKS, PI, Q_T_READINGS, RENAMED_KEYS, SCHEMA, CrossCheck, Key
+
+__all__ = ["CROSS_CHECKS", "CrossCheck", "Key", "Q_T_READINGS", "RENAMED_KEYS", "SCHEMA", "Scenario",
+           "ScenarioError", "builtin_names", "defaults", "dumps", "load_scenario", "scenario_from_dict",
+           "schema_markdown", "validate"]
+
+
 class ScenarioError(ValueError):
     """A scenario is malformed: unknown key, wrong type or value out of range."""
 
-
-@dataclass(frozen=True)
-class Key:
-    """One scenario key: its type, default, allowed values and meaning (with unit)."""
-
-    kind: str  # "float", "int", "bool", "str", "vector", "angle"
-    default: Any
-    doc: str
-    choices: tuple[str, ...] | None = None
-    length: int | None = None  # for vectors
-    check: Callable[[Any], bool] | None = None
-    allowed: str = ""  # human description of `check`
-
-
-def _pos(v: float) -> bool:
-    return v > 0
-
-
-def _nonneg(v: float) -> bool:
-    return v >= 0
-
-
-def _all_nonneg(v: list[float]) -> bool:
-    return all(x >= 0 for x in v)
-
-
-def _all_pos(v: list[float]) -> bool:
-    return all(x > 0 for x in v)
-
-
-PI = math.pi
-
-#: The one declaration of every scenario key (table -> key -> Key).
-SCHEMA: dict[str, dict[str, Key]] = {
-    "scenario": {
-        "name": Key("str", "custom", "scenario name, used for the output folder"),
-        "description": Key("str", "", "one line describing the run"),
-        "kind": Key("str", "regulation", "what runs", choices=("regulation", "tracking")),
-        "controller": Key(
-            "str", "geometric", "regulation controller (section 3 / GPGV baseline)",
-            choices=("geometric", "gpgv"),
-        ),
-    },
-    "vehicle": {
-        "arm_length": Key("float", 0.225, "l: motor to centre of mass [m]", check=_pos, allowed="> 0"),
-        "rotor_radius": Key("float", 0.075, "R: propeller tip radius [m]", check=_pos, allowed="> 0"),
-        "k_lift_reading": Key(
-            "str", "table1", "reading 'k_lift': Table 1's k (2.98e-5) or Luukkonen's (2.98e-6)",
-            choices=("table1", "luukkonen2011"),
-        ),
-        "inertia": Key("vector", [4.856e-3, 4.856e-3, 8.801e-3], "(Ixx, Iyy, Izz) [kg m^2]",
-                       length=3, check=_all_pos, allowed="all > 0"),
-        "mass": Key("float", 0.468, "m [kg]", check=_pos, allowed="> 0"),
-        "drag": Key("vector", [0.25, 0.25, 0.25], "diagonal of D [kg/s]", length=3,
-                    check=_all_nonneg, allowed="all >= 0"),
-        "gravity": Key("float", 9.81, "g [m/s^2]", check=_pos, allowed="> 0"),
-        "air_density": Key("float", 1.225, "rho [kg/m^3]", check=_pos, allowed="> 0"),
-        "omega_ss": Key("float", 392.5, "steady-state rotor speed [rad/s]", check=_pos, allowed="> 0"),
-        "omega_min": Key("float", 196.2, "minimum rotor speed, Table 2 [rad/s]", check=_pos, allowed="> 0"),
-        "num_blades": Key("int", 2, "N_b [-]", check=lambda v: v >= 1, allowed=">= 1"),
-        "chord": Key("float", 0.03, "c: blade chord [m]", check=_pos, allowed="> 0"),
-        "lift_slope": Key("float", 5.73, "C_l_alpha [1/rad]", check=_pos, allowed="> 0"),
-        "alpha_max": Key("angle", PI / 6, "upper blade-angle bound [rad]", check=_pos, allowed="> 0"),
-        "alpha_min": Key("angle", -PI / 6, "lower blade-angle bound [rad]", check=lambda v: v < 0, allowed="< 0"),
-        "inflow_velocity": Key("float", 0.5, "v_0 [m/s]", check=_nonneg, allowed=">= 0"),
-    },
-    "allocation": {
-        "yaw_law": Key("str", "signed_sqrt",
-                       "reading 'yaw_law': C sqrt|C| (eqs. 12, 14, 17) or |C|^(3/2) (eq. 11)",
-                       choices=("signed_sqrt", "abs_three_halves")),
-        "mode": Key("str", "one_step",
-                    "one update of eq. 20 per step (the paper) or iterate it to its fixed point",
-                    choices=("one_step", "converged")),
-        "w_yaw": Key("float", 1.0, "W_Yaw of eq. 15 [-]", check=_nonneg, allowed=">= 0"),
-    },
-    "simulation": {
-        "dt": Key("float", 1e-3, "fixed step and control period [s]", check=_pos, allowed="> 0"),
-        "t_final": Key("float", 6.0, "duration [s]", check=_pos, allowed="> 0"),
-        "plant": Key("str", "paper_eq7",
-                     "plant: eq. 7 as printed, the rigid body on SO(3), or eq. 6 (Euler)",
-                     choices=("paper_eq7", "rigid_body", "euler")),
-        "attitude_integrator": Key("str", "rk4", "R by RK4 on its kinematics or by the Lie-group step",
-                                   choices=("rk4", "lie_group")),
-        "initial_position": Key("vector", [0.0, 0.0, 0.0], "xi1(0) [m]", length=3),
-        "initial_euler": Key("vector", [0.0, 0.0, 0.0], "xi2(0) [rad]; R(0) = R_ZYX(xi2(0))", length=3),
-    },
-    "target": {
-        "position": Key("vector", [-3.0, 2.0, 1.0], "xi1_des [m]", length=3),
-        "velocity": Key("vector", [0.0, 0.0, 0.0], "xi1dot_des [m/s]", length=3),
-        "psi_des": Key("angle", 0.0, "desired yaw, set independently (section 3) [rad]"),
-    },
-    "flip": {
-        "enabled": Key("bool", True, "apply the flip schedule of eq. 30"),
-        "value": Key("angle", PI, "flip value of eq. 30: pi (flip) or 2 pi (full turn) [rad]"),
-        "t1": Key("float", 1.0, "flip start [s]", check=_nonneg, allowed=">= 0"),
-        "t2": Key("float", 2.0, "flip end [s]", check=_pos, allowed="> 0"),
-        "axis": Key("str", "roll", "scheduled angle (pitch is an extension)", choices=("roll", "pitch")),
-    },
-    "weights": {
-        "Q_t": Key("vector", None, "diagonal of Q_t (6); default from reading 'q_t'", length=6,
-                   check=_all_nonneg, allowed="all >= 0"),
-        "R_t": Key("vector", [1.0, 1.0, 1.0], "diagonal of R_t (3)", length=3, check=_all_pos, allowed="all > 0"),
-        "Q_o": Key("vector", [1.0, 1.0, 1.0, 0.0, 0.0, 0.0], "diagonal of Q_o (6)", length=6,
-                   check=_all_nonneg, allowed="all >= 0"),
-        "R_o": Key("vector", [1.0, 1.0, 1.0], "diagonal of R_o (3)", length=3, check=_all_pos, allowed="all > 0"),
-    },
-    "trajectory": {
-        "tf": Key("float", 3.0, "final time of the optimal flip (section 6-1) [s]", check=_pos, allowed="> 0"),
-        "start_euler": Key("vector", [0.0, 0.0, 0.0], "xi2(0) [rad] (the start position is simulation.initial_position)", length=3),
-        "end_euler": Key("vector", [0.0, 0.0, 0.0], "xi2(tf) before the flip is added [rad] (the end position is target.position)", length=3),
-        "flip_angle": Key("angle", PI, "flip added to end_euler about flip_axis [rad]"),
-        "flip_axis": Key("str", "roll", "axis of the flip", choices=("roll", "pitch")),
-        "Q": Key("vector", [1.0] * 9 + [10.0] * 3, "diagonal of the TPBVP state weight Q (12)", length=12,
-                 check=_all_nonneg, allowed="all >= 0"),
-        "R": Key("vector", [1.0] * 6, "diagonal of the TPBVP control weight R (6); reading 'tpbvp_control_weight'",
-                 length=6, check=_all_pos, allowed="all > 0"),
-        "running_cost": Key("str", "absolute", "reading 'tpbvp_running_cost': x^T Q x as printed, or the deviation from the target",
-                            choices=("absolute", "deviation_from_target")),
-        "tol": Key("float", 1e-4, "solve_bvp tolerance", check=_pos, allowed="> 0"),
-    },
-    "tracking": {
-        "Q_t": Key("float", 10000.0, "translation output weight Q_t = value * I3 (section 6-1)", check=_pos, allowed="> 0"),
-        "R_t": Key("float", 0.1, "translation input weight R_t = value * I3", check=_pos, allowed="> 0"),
-        "F_t": Key("float", 1.0, "translation final weight F_t = value * I3", check=_nonneg, allowed=">= 0"),
-        "Q_o": Key("float", 1000.0, "attitude output weight Q_o = value * I3", check=_pos, allowed="> 0"),
-        "R_o": Key("float", 0.1, "attitude input weight R_o = value * I3", check=_pos, allowed="> 0"),
-        "F_o": Key("float", 1.0, "attitude final weight F_o = value * I3", check=_nonneg, allowed=">= 0"),
-        "sweep": Key("str", "cvodes_bdf", "backward sweep of eqs. 48-49: CVODES BDF or fixed-step RK4",
-                     choices=("cvodes_bdf", "rk4")),
-        "attitude_input_matrix": Key("str", "current_state",
-                                     "reading 'sddre_attitude_input_matrix': B_o at the current or the reference state in eq. 44",
-                                     choices=("current_state", "reference")),
-    },
-    "readings": {
-        "q_t": Key("str", "drop_stray_2",
-                   "Q_t = diag[5_1x3, 2, 5_1x3] has 7 entries: drop the 2, or 5,5,5,2,5,5, or 5,5,5,2,2,2",
-                   choices=("drop_stray_2", "diag_555255", "diag_555222")),
-        "translation_drag": Key("str", "minus_d_over_m", "A_t of eq. 22: -D/m (eq. 6) or -m D (printed)",
-                                choices=("minus_d_over_m", "paper_minus_m_d")),
-        "translation_input": Key("str", "acceleration", "B_t of eq. 22: [0; I] or [0; m I] (printed)",
-                                 choices=("acceleration", "paper_mass")),
-        "thrust_projection": Key("str", "column", "thrust formula: R's third column (eq. 40) or row (printed)",
-                                 choices=("column", "row")),
-        "theta_des": Key("str", "atan", "theta_des by arctan (printed) or atan2", choices=("atan", "atan2")),
-        "e_R_floor": Key("float", 1e-6, "floor of e_R's denominator at a 180-degree error [-]",
-                         check=_pos, allowed="> 0"),
-    },
-}
-
-Q_T_READINGS: dict[str, list[float]] = {
-    "drop_stray_2": [5.0, 5.0, 5.0, 5.0, 5.0, 5.0],
-    "diag_555255": [5.0, 5.0, 5.0, 2.0, 5.0, 5.0],
-    "diag_555222": [5.0, 5.0, 5.0, 2.0, 2.0, 2.0],
-}
 
 _ANGLE_RE = re.compile(r"^\s*([-+]?\d*\.?\d*)\s*\*?\s*pi\s*(?:/\s*(\d+(?:\.\d*)?))?\s*$")
 
@@ -262,6 +116,16 @@ def defaults() -> dict[str, dict[str, Any]]:
     return {t: {k: copy.deepcopy(s.default) for k, s in keys.items()} for t, keys in SCHEMA.items()}
 
 
+def _renamed(table: str, key: str) -> tuple[str, str]:
+    """The current (table, key) of a possibly renamed key; a renamed one warns, naming the new key."""
+    new = RENAMED_KEYS.get(f"{table}.{key}")
+    if new is None:
+        return table, key
+    warnings.warn(f"scenario key {table}.{key} is deprecated; use {new}", DeprecationWarning, stacklevel=4)
+    new_table, _, new_key = new.partition(".")
+    return new_table, new_key
+
+
 def validate(data: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
     """Return the full, resolved scenario (defaults filled in) or raise ScenarioError."""
     out = defaults()
@@ -271,57 +135,12 @@ def validate(data: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
         if not isinstance(body, Mapping):
             raise ScenarioError(f"[{table}] must be a table of keys, got {body!r}")
         for key, v in body.items():
-            if key not in SCHEMA[table]:
-                raise ScenarioError(f"unknown key {table}.{key}" + _suggest(key, list(SCHEMA[table])))
-            out[table][key] = _coerce(f"{table}.{key}", SCHEMA[table][key], v)
+            t, k = _renamed(table, key)
+            if k not in SCHEMA[t]:
+                raise ScenarioError(f"unknown key {table}.{key}" + _suggest(key, list(SCHEMA[t])))
+            out[t][k] = _coerce(f"{t}.{k}", SCHEMA[t][k], v)
     _cross_check(out)
     return out
-
-
-@dataclass(frozen=True)
-class CrossCheck:
-    """A rule across keys: ``doc`` (for docs/scenarios.md), when it applies, and its test."""
-
-    doc: str
-    applies: Callable[[dict[str, dict[str, Any]]], bool]
-    holds: Callable[[dict[str, dict[str, Any]]], bool]
-    message: Callable[[dict[str, dict[str, Any]]], str]
-
-
-def _is_regulation_flip(s: dict[str, dict[str, Any]]) -> bool:
-    return bool(s["flip"]["enabled"]) and s["scenario"]["kind"] == "regulation"
-
-
-#: Rules across keys, checked after each key is valid on its own.
-CROSS_CHECKS: tuple[CrossCheck, ...] = (
-    CrossCheck("`simulation.dt <= simulation.t_final`", lambda s: True,
-               lambda s: s["simulation"]["dt"] <= s["simulation"]["t_final"],
-               lambda s: f"simulation.dt = {s['simulation']['dt']} must be <= simulation.t_final = "
-                         f"{s['simulation']['t_final']}"),
-    CrossCheck("`simulation.t_final / simulation.dt <= 1e7` steps (the log keeps every step, about 0.6 kB each)",
-               lambda s: True,
-               lambda s: s["simulation"]["t_final"] / s["simulation"]["dt"] <= 1e7,
-               lambda s: f"simulation.t_final / simulation.dt = {s['simulation']['t_final']} / "
-                         f"{s['simulation']['dt']} = {s['simulation']['t_final'] / s['simulation']['dt']:.3g} "
-                         f"steps must be <= 1e7 (the log keeps every step, about 0.6 kB each)"),
-    CrossCheck("tracking: `simulation.t_final <= trajectory.tf` (the reference ends there)",
-               lambda s: s["scenario"]["kind"] == "tracking",
-               lambda s: s["simulation"]["t_final"] <= s["trajectory"]["tf"] + 1e-12,
-               lambda s: f"simulation.t_final = {s['simulation']['t_final']} must be <= trajectory.tf = "
-                         f"{s['trajectory']['tf']} (the reference ends there)"),
-    CrossCheck("regulation with the flip enabled: `flip.t2 > flip.t1`", _is_regulation_flip,
-               lambda s: s["flip"]["t2"] > s["flip"]["t1"],
-               lambda s: f"flip.t2 = {s['flip']['t2']} must be > flip.t1 = {s['flip']['t1']}"),
-    CrossCheck("regulation with the flip enabled: `flip.t2 <= simulation.t_final` (the flip ends inside the run)",
-               _is_regulation_flip,
-               lambda s: s["flip"]["t2"] <= s["simulation"]["t_final"],
-               lambda s: f"flip.t2 = {s['flip']['t2']} must be <= simulation.t_final = "
-                         f"{s['simulation']['t_final']} (the flip must end inside the run)"),
-    CrossCheck("`vehicle.alpha_min < vehicle.alpha_max`", lambda s: True,
-               lambda s: s["vehicle"]["alpha_min"] < s["vehicle"]["alpha_max"],
-               lambda s: f"vehicle.alpha_min = {s['vehicle']['alpha_min']} must be < vehicle.alpha_max = "
-                         f"{s['vehicle']['alpha_max']}"),
-)
 
 
 def _cross_check(s: dict[str, dict[str, Any]]) -> None:
@@ -440,6 +259,11 @@ def _allowed_text(spec: Key) -> str:
     return "; ".join(parts) if parts else "any"
 
 
+#: The core type each object of a Key.core path is (docs/scenarios.md's "core field" column).
+_CORE_TYPES = {"params": "QuadrotorParams", "allocator": "AllocatorOptions", "sim": "SimConfig",
+               "regulation": "RegulationConfig", "tracker": "SddreTrackerConfig"}
+
+
 def schema_markdown() -> str:
     """docs/scenarios.md, generated from :data:`SCHEMA` (``make docs``; a test checks it is current)."""
     lines = [
@@ -448,6 +272,9 @@ def schema_markdown() -> str:
         "<!-- Generated from vpflip/scenario.py SCHEMA by `make docs`; do not edit by hand. -->",
         "",
         "A scenario is a TOML file of tables. Every key is optional: a missing key takes its default.",
+        "The last column names the field of the compiled core that the key sets (the same name in",
+        "C++ and Python, e.g. `vpflip.RegulationConfig().translation.Q`); a dash marks a key the",
+        "Python layer reads itself.",
         "Validation happens before anything runs: an unknown table or key is rejected with the closest",
         "valid one suggested, and a wrong type or an out-of-range value names the key, the value and",
         "what is allowed. `vpflip show NAME` prints a built-in scenario with every key; edit that and",
@@ -457,11 +284,16 @@ def schema_markdown() -> str:
         "",
     ]
     for table, keys in SCHEMA.items():
-        lines += [f"## [{table}]", "", "| key | type | default | allowed | meaning |", "| --- | --- | --- | --- | --- |"]
+        lines += [f"## [{table}]", "", "| key | type | default | allowed | meaning | core field |",
+                  "| --- | --- | --- | --- | --- | --- |"]
         for key, spec in keys.items():
             default = "(from the reading)" if spec.default is None else _toml_value(spec.default)
             doc = spec.doc.replace("|", "\\|")
-            lines.append(f"| `{key}` | {spec.kind} | `{default}` | {_allowed_text(spec)} | {doc} |")
+            core = ", ".join(f"`{_CORE_TYPES[p.split('.')[0]]}.{p.partition('.')[2]}`" for p in spec.core_paths)
+            lines.append(f"| `{key}` | {spec.kind} | `{default}` | {_allowed_text(spec)} | {doc} | {core or '-'} |")
         lines.append("")
     lines += ["## Rules across keys", ""] + [f"- {rule.doc}" for rule in CROSS_CHECKS] + [""]
+    lines += ["## Renamed keys", "",
+              "The old name is still accepted, with a deprecation warning naming the new one.", ""]
+    lines += [f"- `{old}` is now `{new}`" for old, new in RENAMED_KEYS.items()] + [""]
     return "\n".join(lines)

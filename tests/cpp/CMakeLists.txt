@@ -1,7 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
-file(GLOB VPFLIP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-# heap_counter.cpp: the counting allocator of heap_counter.hpp (shared with bench/vpflip_latency).
-add_executable(vpflip_tests ${VPFLIP_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/heap_counter.cpp)
-target_link_libraries(vpflip_tests PRIVATE vpflip::core GTest::gtest GTest::gtest_main)
+# One test file per source file, in folders that mirror cpp/src; shared fixtures in support/.
+file(GLOB_RECURSE VPFLIP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(vpflip_tests ${VPFLIP_TEST_SOURCES})
+target_include_directories(vpflip_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vpflip_tests PRIVATE vpflip::core vpflip::latency vpflip_heap_counter
+                      GTest::gtest GTest::gtest_main)
 gtest_discover_tests(vpflip_tests DISCOVERY_TIMEOUT 60)

@@ -1,5 +1,5 @@
 // Tests of the variable-pitch allocation (allocation.hpp, paper eqs. 8-21).
-#include "heap_counter.hpp"
+#include <vpflip/support/heap_counter.hpp>
 
 #include <gtest/gtest.h>
 #include <vpflip/allocation.hpp>
@@ -519,7 +519,7 @@ TEST(Allocation, AllocateAndUpdateDoNotTouchTheHeap) {
   AllocationResult out;
   const Wrench ws[] = {Wrench(4.6, 0, 0, 0), Wrench(5.0, 0.1, -0.05, 0.04), Wrench(4.6, 0, 0, 0.3),
                        Wrench(100, 1, 1, 1)};
-  vpflip_test::HeapCounter counter;
+  vpflip::support::HeapCounter counter;
   for (const Wrench& w : ws) {
     one.allocate(w, one.hover_ct(), out);
     newton.allocate(w, one.hover_ct(), out);

@@ -1,5 +1,5 @@
 // Tests of the per-step CARE solver (riccati.hpp, eqs. 26-27).
-#include "heap_counter.hpp"
+#include <vpflip/support/heap_counter.hpp>
 
 #include <gtest/gtest.h>
 #include <vpflip/errors.hpp>
@@ -563,7 +563,7 @@ TEST(Care, SolveNeverAllocates) {
   }
   int ok = 0, failed = 0;
 
-  vpflip_test::HeapCounter counter;
+  vpflip::support::HeapCounter counter;
   for (const auto& p : random) {
     autos.reset();
     ok += autos.solve(p.A, p.B, p.Q, p.R) == CareStatus::kOk;  // cold

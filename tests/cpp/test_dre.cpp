@@ -1,5 +1,6 @@
 // Tests of the reference trajectory, the backward DRE sweep (eqs. 48-51) and the SDDRE tracker
 // (eq. 44, eq. 40). The SciPy cross-check of the sweep is in tests/python/test_dre.py.
+#include <vpflip/control/sddre_sweep.hpp>
 #include <vpflip/control/sddre_tracker.hpp>
 #include <vpflip/dre.hpp>
 #include <vpflip/errors.hpp>
@@ -10,7 +11,7 @@
 
 #include <gtest/gtest.h>
 
-#include "heap_counter.hpp"
+#include <vpflip/support/heap_counter.hpp>
 
 #include <cmath>
 #include <string>
@@ -23,6 +24,7 @@ using control::AttitudeInputMatrixReading;
 using control::SddreTracker;
 using control::SddreTrackerConfig;
 using control::SddreTrackerOutput;
+using control::sweep_sddre_tracker;
 
 constexpr double kPi = 3.141592653589793;
 
@@ -648,7 +650,7 @@ class DreTracker : public ::testing::Test {
 };
 
 TEST_F(DreTracker, UpdateIsEq44ForBothPartsAndEq40ForTheThrust) {
-  const SddreTracker tr(params, ref);
+  const SddreTracker tr = sweep_sddre_tracker(params, ref);
   State x = ref.evaluate(1.3);
   x += (State() << 0.1, -0.05, 0.02, 0.05, -0.03, 0.02, 0.3, 0.1, -0.2, 0.4, -0.1, 0.2).finished();
   SddreTrackerOutput out;
@@ -682,8 +684,8 @@ TEST_F(DreTracker, UpdateIsEq44ForBothPartsAndEq40ForTheThrust) {
 TEST_F(DreTracker, ReferenceReadingEvaluatesTheAttitudeInputMatrixOnTheReference) {
   SddreTrackerConfig cfg;
   cfg.attitude_input_matrix = AttitudeInputMatrixReading::kReference;
-  const SddreTracker tr(params, ref, cfg);
-  const SddreTracker tr_current(params, ref);
+  const SddreTracker tr = sweep_sddre_tracker(params, ref, cfg);
+  const SddreTracker tr_current = sweep_sddre_tracker(params, ref);
   State x = ref.evaluate(2.0);
   x(kTheta) += 0.3;  // changes J(xi2) at the current state
   SddreTrackerOutput a, b;
@@ -706,7 +708,7 @@ TEST_F(DreTracker, PrecomputedSchedulesGiveTheSameCommands) {
   const GainSchedule go =
       riccati_sweep(params, ref, DreSubsystem::kAttitude, TrackingWeights::attitude_paper());
   const SddreTracker a(params, ref, gt, go);
-  const SddreTracker b(params, ref);
+  const SddreTracker b = sweep_sddre_tracker(params, ref);
   SddreTrackerOutput oa, ob;
   const State x = ref.evaluate(0.7);
   a.update(0.7, x, oa);
@@ -739,7 +741,7 @@ TEST_F(DreTracker, MismatchedSchedulesAreRejected) {
 }
 
 TEST_F(DreTracker, UpdateRejectsTimesOutsideTheHorizonAndNonFiniteStates) {
-  const SddreTracker tr(params, ref);
+  const SddreTracker tr = sweep_sddre_tracker(params, ref);
   SddreTrackerOutput out;
   State x = ref.evaluate(0.0);
   EXPECT_THROW(tr.update(3.2, x, out), InvalidArgument);
@@ -749,13 +751,13 @@ TEST_F(DreTracker, UpdateRejectsTimesOutsideTheHorizonAndNonFiniteStates) {
 }
 
 TEST_F(DreTracker, UpdateAndScheduleEvaluationDoNotAllocate) {
-  const SddreTracker tr(params, ref);
+  const SddreTracker tr = sweep_sddre_tracker(params, ref);
   SddreTrackerOutput out;
   const State x = ref.evaluate(0.4);
   Mat6 K;
   Vec6 s;
   State xr;
-  vpflip_test::HeapCounter counter;
+  vpflip::support::HeapCounter counter;
   for (int k = 0; k < 1000; ++k) tr.update(3.0 * k / 999.0, x, out);
   for (int k = 0; k < 1000; ++k) tr.attitude_schedule().evaluate(3.0 * k / 999.0, K, s);
   for (int k = 0; k < 1000; ++k) ref.evaluate(3.0 * k / 999.0, xr);
@@ -774,7 +776,7 @@ TEST_F(DreTracker, ClosedLoopOnTheEulerModelTracksAClimb) {
   climb.with_attitude = false;
   climb.p_final = Vec3(0.0, 0.0, 1.0);
   const ReferenceTrajectory r = sample(climb, 301, true);
-  const SddreTracker tr(params, r);
+  const SddreTracker tr = sweep_sddre_tracker(params, r);
   const EulerModel model(params);
   State x = r.evaluate(0.0);
   SddreTrackerOutput out;

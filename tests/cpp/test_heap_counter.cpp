@@ -1,5 +1,5 @@
 // The tests that prove the counting allocator (heap_counter.cpp) sees allocations.
-#include "heap_counter.hpp"
+#include <vpflip/support/heap_counter.hpp>
 
 #include <gtest/gtest.h>
 
@@ -15,7 +15,7 @@ void* volatile g_sink = nullptr;
 
 TEST(HeapCounter, CountsNothingWhenNothingIsAllocated) {
   Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Random();
-  vpflip_test::HeapCounter c;
+  vpflip::support::HeapCounter c;
   const Eigen::Matrix<double, 6, 6> b = a * a.transpose();  // fixed size: on the stack
   g_sink = const_cast<double*>(b.data());
   const std::size_t n = c.allocations();
@@ -23,7 +23,7 @@ TEST(HeapCounter, CountsNothingWhenNothingIsAllocated) {
 }
 
 TEST(HeapCounter, DetectsOperatorNew) {
-  vpflip_test::HeapCounter c;
+  vpflip::support::HeapCounter c;
   int* p = new int(42);
   g_sink = p;
   delete p;
@@ -32,7 +32,7 @@ TEST(HeapCounter, DetectsOperatorNew) {
 }
 
 TEST(HeapCounter, DetectsStdVectorGrowth) {
-  vpflip_test::HeapCounter c;
+  vpflip::support::HeapCounter c;
   std::vector<double> v;
   v.resize(100);
   g_sink = v.data();
@@ -42,8 +42,8 @@ TEST(HeapCounter, DetectsStdVectorGrowth) {
 
 TEST(HeapCounter, DetectsEigenDynamicMatrix) {
   // Eigen allocates dynamic storage with std::malloc, which only the interposed C allocator sees.
-  if (!vpflip_test::heap_counter_sees_malloc()) GTEST_SKIP() << "malloc is not interposed here";
-  vpflip_test::HeapCounter c;
+  if (!vpflip::support::heap_counter_sees_malloc()) GTEST_SKIP() << "malloc is not interposed here";
+  vpflip::support::HeapCounter c;
   Eigen::MatrixXd m(10, 10);
   g_sink = m.data();
   const std::size_t n = c.allocations();
@@ -51,7 +51,7 @@ TEST(HeapCounter, DetectsEigenDynamicMatrix) {
 }
 
 TEST(HeapCounter, ResetStartsTheCountAgain) {
-  vpflip_test::HeapCounter c;
+  vpflip::support::HeapCounter c;
   auto p = std::make_unique<double[]>(8);
   g_sink = p.get();
   const std::size_t before = c.allocations();

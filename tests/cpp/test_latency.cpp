@@ -2,14 +2,14 @@
 // statistics are consistent, the step allocates nothing and bad input is rejected by name.
 #include <gtest/gtest.h>
 #include <vpflip/errors.hpp>
-#include <vpflip/latency.hpp>
+#include <vpflip/support/latency.hpp>
 
 #include <chrono>
 #include <cmath>
 #include <string>
 #include <vector>
 
-#include "heap_counter.hpp"
+#include <vpflip/support/heap_counter.hpp>
 
 using namespace vpflip;
 using namespace vpflip::latency;
@@ -22,7 +22,7 @@ LatencyOptions short_run(sim::RegulationController controller) {
   o.steps = 1500;
   o.warmup = 100;
   o.episode_s = 1.2;  // a short episode, so that 1600 steps span two of them (a fresh controller)
-  o.allocation_counter = &vpflip_test::heap_allocations_total;
+  o.allocation_counter = &vpflip::support::heap_allocations_total;
   return o;
 }
 

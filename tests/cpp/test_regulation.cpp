@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "heap_counter.hpp"
+#include <vpflip/support/heap_counter.hpp>
 
 using namespace vpflip;
 using namespace vpflip::control;
@@ -84,9 +84,9 @@ TEST(GpgvController, SuddenFlipCommandsTheFullRollErrorAtT1) {
   ControlOutput out;
   const State x = at_rest(c.target_position);
   ctrl.update(0.999, x, out);
-  EXPECT_NEAR(out.e_R(0), 0.0, 1e-12);
+  EXPECT_NEAR(out.euler_error(0), 0.0, 1e-12);
   ctrl.update(1.0, x, out);
-  EXPECT_NEAR(out.e_R(0), -M_PI, 1e-12);  // xi2 - xi2_des jumps by the flip value
+  EXPECT_NEAR(out.euler_error(0), -M_PI, 1e-12);  // xi2 - xi2_des jumps by the flip value
   EXPECT_GT(out.wrench(kTauPhi), 0.0);
 }
 
@@ -109,7 +109,7 @@ TEST(GeometricSdreController, ControlStepAllocatesNothing) {
   ControlOutput out;
   State x = at_rest(Vec3::Zero());
   Mat3 R = Mat3::Identity();
-  vpflip_test::HeapCounter counter;
+  vpflip::support::HeapCounter counter;
   for (int k = 0; k < 3000; ++k) {
     const double t = k * 1e-3;
     x(kPhi) = 0.5 * std::sin(t);
@@ -126,7 +126,7 @@ TEST(GpgvController, ControlStepAllocatesNothing) {
   GpgvController ctrl(p, RegulationConfig::paper());
   ControlOutput out;
   State x = at_rest(Vec3::Zero());
-  vpflip_test::HeapCounter counter;
+  vpflip::support::HeapCounter counter;
   for (int k = 0; k < 3000; ++k) {
     x(kPhi) = 0.5 * std::sin(k * 1e-3);
     ctrl.update(k * 1e-3, x, out);

@@ -29,7 +29,7 @@ def regulation_runs():
 def _synthetic_run(n=11, *, so3=True, alpha=None, R=None, euler=None, tracking=False,
                    duration=1.0):
     """A run of known poses and blade angles (hovering at the origin unless told)."""
-    s = load_scenario("regulation-geometric")
+    s = load_scenario("tracking" if tracking else "regulation-geometric")  # the run kind is the scenario's
     v = s["vehicle"]
     t = np.linspace(0.0, duration, n)
     x = np.zeros((n, 12))

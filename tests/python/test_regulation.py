@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import vpflip
+from vpflip.output import save_run
 from vpflip.scenario import ScenarioError, load_scenario
 from vpflip.simulation import simulate
 
@@ -105,7 +106,7 @@ def test_metrics_carry_every_design_key(geometric):
 
 def test_run_writes_metrics_csv_and_figures_and_refuses_to_overwrite(tmp_path, geometric):
     out = tmp_path / "run"
-    geometric.save(out)
+    save_run(geometric, out)
     m = json.loads((out / "metrics.json").read_text())
     assert m["final_position_error_m"] == pytest.approx(geometric.metrics["final_position_error_m"])
     header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
@@ -117,8 +118,8 @@ def test_run_writes_metrics_csv_and_figures_and_refuses_to_overwrite(tmp_path, g
     pngs = sorted(p.name for p in (out / "figures").glob("*.png"))
     assert len(pngs) == 8
     with pytest.raises(FileExistsError, match="not empty"):
-        geometric.save(out)
-    geometric.save(out, force=True, figures=False)
+        save_run(geometric, out)
+    save_run(geometric, out, force=True, figures=False)
 
 
 @pytest.mark.parametrize(

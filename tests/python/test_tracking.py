@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import vpflip
+from vpflip.output import save_run
 from vpflip.scenario import ScenarioError, load_scenario
 from vpflip.simulation import simulate, simulate_tracking
 
@@ -93,7 +94,7 @@ def test_tracking_succeeds_across_step_size_and_allocation_mode(overrides):
 
 
 def test_tracking_files_carry_the_reference_columns(tmp_path, tracking):
-    tracking.save(tmp_path / "run")
+    save_run(tracking, tmp_path / "run")
     header = (tmp_path / "run" / "trajectory.csv").read_text().splitlines()[0].split(",")
     for col in ("x_ref", "y_ref", "z_ref", "phi_ref", "theta_ref", "psi_ref", "T_cmd", "alpha4"):
         assert col in header

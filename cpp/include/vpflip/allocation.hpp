@@ -128,6 +128,23 @@ struct AllocatorOptions {
 
   /// Throws InvalidArgument naming the first option out of range.
   void validate() const;
+
+  /// Every option as f(name, member pointer, doc): the one list of the bindings and [allocation].
+  template <class F>
+  static void fields(F&& f) {
+    f("yaw_law", &AllocatorOptions::yaw_law, "yaw-torque law of eqs. 11/14 (reading 'yaw_law')");
+    f("mode", &AllocatorOptions::mode, "one update of eq. 20 per call (paper) or its fixed point");
+    f("yaw_weight", &AllocatorOptions::yaw_weight, "W_yaw of eq. 15 [-]");
+    f("ct_floor", &AllocatorOptions::ct_floor, "floor on |C_T| in F of eq. 17 [-]");
+    f("lambda_guard", &AllocatorOptions::lambda_guard, "handling of a singular or indefinite Lambda");
+    f("lambda_min", &AllocatorOptions::lambda_min, "smallest accepted Lambda_ii [-]");
+    f("rcond_min", &AllocatorOptions::rcond_min,
+      "smallest accepted reciprocal condition of A Lambda^-1 A^T [-]");
+    f("fixed_point_solver", &AllocatorOptions::fixed_point_solver, "CONVERGED: Newton or Picard");
+    f("max_iterations", &AllocatorOptions::max_iterations, "CONVERGED: evaluation budget [-]");
+    f("tolerance", &AllocatorOptions::tolerance, "CONVERGED: residual tolerance [-]");
+    f("relaxation", &AllocatorOptions::relaxation, "PICARD: relaxation in (0, 1] [-]");
+  }
 };
 
 /// The output of one allocation. Fixed size; written in place by allocate().

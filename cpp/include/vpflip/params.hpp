@@ -55,6 +55,28 @@ struct QuadrotorParams {
   double omega_min_from_lift() const;
   /// Weight m g [N].
   double weight() const { return mass * gravity; }
+
+  /// Every parameter as f(name, member pointer, doc): the one list the bindings and scenario
+  /// files ([vehicle]) use.
+  template <class F>
+  static void fields(F&& f) {
+    f("arm_length", &QuadrotorParams::arm_length, "l, L: distance motor to centre of mass [m]");
+    f("rotor_radius", &QuadrotorParams::rotor_radius, "R: tip radius of the propeller [m]");
+    f("k_lift", &QuadrotorParams::k_lift, "k: fixed-pitch lift constant [N s^2/rad^2]");
+    f("inertia", &QuadrotorParams::inertia, "(Ixx, Iyy, Izz) [kg m^2]");
+    f("mass", &QuadrotorParams::mass, "m [kg]");
+    f("drag", &QuadrotorParams::drag, "diagonal of D [kg/s]");
+    f("gravity", &QuadrotorParams::gravity, "g [m/s^2]");
+    f("air_density", &QuadrotorParams::air_density, "rho [kg/m^3]");
+    f("omega_min", &QuadrotorParams::omega_min, "minimum rotor speed, as tabulated [rad/s]");
+    f("omega_ss", &QuadrotorParams::omega_ss, "steady-state (constant) rotor speed [rad/s]");
+    f("num_blades", &QuadrotorParams::num_blades, "N_b [-]");
+    f("chord", &QuadrotorParams::chord, "c: blade chord [m]");
+    f("lift_slope", &QuadrotorParams::lift_slope, "C_l_alpha: airfoil lift-curve slope [1/rad]");
+    f("alpha_max", &QuadrotorParams::alpha_max, "upper blade-angle bound [rad]");
+    f("alpha_min", &QuadrotorParams::alpha_min, "lower blade-angle bound [rad]");
+    f("inflow_velocity", &QuadrotorParams::inflow_velocity, "v_0: air-flow velocity [m/s]");
+  }
 };
 
 }  // namespace vpflip

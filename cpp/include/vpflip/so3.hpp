@@ -4,6 +4,7 @@
 /// Psi (eq. 28), the geometric errors e_R and e_Omega (section 3) and the Lie-group step.
 /// All functions are allocation-free and work on fixed-size types.
 
+#include <vpflip/constants.hpp>
 #include <vpflip/types.hpp>
 
 namespace vpflip::so3 {
@@ -28,16 +29,16 @@ Mat3 project(const Mat3& M);
 /// Orthogonality defect ||R^T R - I||_F.
 double orthogonality_error(const Mat3& R);
 /// True when R is finite, ||R^T R - I||_F <= tol and det R > 0.
-bool is_rotation(const Mat3& R, double tol = 1e-6);
+bool is_rotation(const Mat3& R, double tol = kRotationTolerance);
 /// Throws InvalidArgument naming `name` and R when R is not a rotation (see is_rotation).
-void require_rotation(const char* name, const Mat3& R, double tol = 1e-6);
+void require_rotation(const char* name, const Mat3& R, double tol = kRotationTolerance);
 
 /// R_ZYX(phi, theta, psi) of eq. 1: body to inertial, R = Rz(psi) Ry(theta) Rx(phi).
 /// Throws InvalidArgument when an angle is not finite.
 Mat3 from_euler_zyx(double phi, double theta, double psi);
 inline Mat3 from_euler_zyx(const Vec3& euler) { return from_euler_zyx(euler(0), euler(1), euler(2)); }
 /// ZYX Euler angles (phi, theta, psi) of R with theta in [-pi/2, pi/2] and phi, psi in
-/// [-pi, pi]. At the gimbal lock (|cos theta| < 1e-14) psi is set to 0 and phi absorbs the rest.
+/// [-pi, pi]. At the gimbal lock (|cos theta| < kGimbalLockCos) psi is set to 0 and phi absorbs the rest.
 /// from_euler_zyx(to_euler_zyx(R)) = R to round-off everywhere, the lock included.
 /// Throws InvalidArgument when R is not a rotation.
 Vec3 to_euler_zyx(const Mat3& R);
@@ -58,7 +59,7 @@ double psi_error(const Mat3& R, const Mat3& Rd);
 /// it equals sin(t/2) a (|e_R| <= 1); within ~5e-7 rad of a half turn (denominator below the
 /// default floor) it falls to 2 sin(t) a / floor, and to 0 at an exact half turn.
 /// denominator_floor must be > 0.
-Vec3 attitude_error(const Mat3& R, const Mat3& Rd, double denominator_floor = 1e-6);
+Vec3 attitude_error(const Mat3& R, const Mat3& Rd, double denominator_floor = kDefaultERFloor);
 
 /// Angular-velocity error of section 3: e_Omega = Omega - R^T R_d Omega_d [rad/s].
 Vec3 angular_velocity_error(const Mat3& R, const Mat3& Rd, const Vec3& Omega, const Vec3& Omega_d);

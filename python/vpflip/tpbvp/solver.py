@@ -348,13 +348,6 @@ class FlipTrajectory:
         atomic_write_text(path, buf.getvalue())  # no half-written CSV after an interrupt
         return path
 
-    def save_figures(self, out_dir: Union[str, Path], *, dt: float = 0.01,
-                     overwrite: bool = False) -> dict[str, Path]:
-        """The open-loop counterparts of Figs. 3-9 as PNGs in out_dir (see vpflip.plotting)."""
-        from vpflip import plotting
-
-        return plotting.save_trajectory_figures(self, out_dir=out_dir, dt=dt, overwrite=overwrite)
-
     def summary(self) -> dict[str, Any]:
         """JSON-ready summary: problem, readings, cost and solver statistics."""
         xf = self.states(self.tf)

@@ -29,7 +29,7 @@ enum class ThrustProjectionReading {
 
 /// The flip schedule of eq. 30.
 struct FlipSchedule {
-  double flip_value = 3.141592653589793;  ///< [rad]; pi for a flip, 2 pi for a full turn
+  double value = 3.141592653589793;  ///< flip value [rad]; pi for a flip, 2 pi for a full turn
   double t1 = 1.0;                        ///< start of the flip [s]
   double t2 = 2.0;                        ///< end of the flip [s]
   FlipAxis axis = FlipAxis::kRoll;
@@ -38,15 +38,33 @@ struct FlipSchedule {
   /// Throws InvalidArgument unless 0 <= t1 < t2 and everything is finite.
   void validate() const;
   /// Eq. 30: the scheduled angle given the unscheduled one (phi_des,f or theta_des).
-  /// t < t1: angle_f; t1 <= t < t2: flip_value; t >= t2: angle_f + flip_value
+  /// t < t1: angle_f; t1 <= t < t2: value; t >= t2: angle_f + value
   /// (reading "eq30_at_t2": the paper leaves t = t2 undefined; it takes the last branch).
   double apply(double t, double angle_f) const;
+
+  /// Every field as f(name, member pointer, doc).
+  template <class F>
+  static void fields(F&& f) {
+    f("value", &FlipSchedule::value, "flip value of eq. 30: pi (flip) or 2 pi (full turn) [rad]");
+    f("t1", &FlipSchedule::t1, "start of the flip [s]");
+    f("t2", &FlipSchedule::t2, "end of the flip [s]");
+    f("axis", &FlipSchedule::axis, "scheduled angle (pitch is an extension)");
+    f("enabled", &FlipSchedule::enabled, "apply the flip schedule of eq. 30");
+  }
 };
 
 struct DesiredAttitudeConfig {
   double psi_des = 0.0;  ///< desired yaw, set independently [rad]
   ThetaDesReading theta_reading = ThetaDesReading::kAtan;
   FlipSchedule flip;
+
+  /// Every field as f(name, member pointer, doc).
+  template <class F>
+  static void fields(F&& f) {
+    f("psi_des", &DesiredAttitudeConfig::psi_des, "desired yaw, set independently (section 3) [rad]");
+    f("theta_reading", &DesiredAttitudeConfig::theta_reading, "reading 'theta_des': arctan or atan2");
+    f("flip", &DesiredAttitudeConfig::flip, "the flip schedule of eq. 30");
+  }
 };
 
 /// Output of DesiredAttitude::update().

@@ -1,5 +1,5 @@
 #pragma once
-/// @file sddre_tracker.hpp
+/// @file control/sddre_tracker.hpp
 /// SDDRE tracking controller of paper section 5: two 6-state subsystems (translation with three
 /// virtual inputs, attitude with the three torques), each with a gain schedule K(t), s(t) from
 /// the backward sweep of eqs. 48-51 (dre.hpp) along a reference trajectory, and the control
@@ -9,9 +9,11 @@
 ///    current Euler angles;
 ///  - attitude: x_o = [xi2; xi2dot], B_o(x) = [0; J^-1(xi2)] of eq. 23: tau_B [N m] (the
 ///    generalized torque of eq. 4, the input of the eq. 6 model).
-/// PX4 style: the constructor does all the work that allocates (it may run both sweeps);
-/// update() is const, allocation-free and writes a fixed-size output.
+/// PX4 style: the constructor does all the work that allocates; update() is const,
+/// allocation-free and writes a fixed-size output. The tracker holds its gain schedules in
+/// memory: sweep_sddre_tracker() (control/sddre_sweep.hpp) runs the backward sweeps and builds it.
 
+#include <vpflip/control/controller.hpp>
 #include <vpflip/dre.hpp>
 #include <vpflip/model.hpp>
 #include <vpflip/params.hpp>
@@ -29,8 +31,8 @@ enum class AttitudeInputMatrixReading {
   kReference,
 };
 
-/// Configuration of SddreTracker. The weights and sweep options are used when the tracker runs
-/// the sweeps itself; the readings always apply.
+/// Configuration of SddreTracker. The weights and sweep options are used when
+/// sweep_sddre_tracker() runs the sweeps; the readings always apply.
 struct SddreTrackerConfig {
   TrackingWeights translation = TrackingWeights::translation_paper();  ///< Q_t, R_t, F_t (6-1)
   TrackingWeights attitude = TrackingWeights::attitude_paper();        ///< Q_o, R_o, F_o (6-1)
@@ -38,6 +40,18 @@ struct SddreTrackerConfig {
   TranslationDragReading drag = TranslationDragReading::kMinusDOverM;         ///< A_t of eq. 22
   TranslationInputReading input = TranslationInputReading::kAcceleration;     ///< B_t of eq. 22
   AttitudeInputMatrixReading attitude_input_matrix = AttitudeInputMatrixReading::kCurrentState;
+
+  /// Every field as f(name, member pointer, doc).
+  template <class F>
+  static void fields(F&& f) {
+    f("translation", &SddreTrackerConfig::translation, "Q_t, R_t, F_t of the translation sweep (6-1)");
+    f("attitude", &SddreTrackerConfig::attitude, "Q_o, R_o, F_o of the attitude sweep (6-1)");
+    f("sweep", &SddreTrackerConfig::sweep, "DreOptions of both backward sweeps");
+    f("drag", &SddreTrackerConfig::drag, "reading 'translation_drag' of A_t in eq. 22");
+    f("input", &SddreTrackerConfig::input, "reading 'translation_input' of B_t in eq. 22");
+    f("attitude_input_matrix", &SddreTrackerConfig::attitude_input_matrix,
+      "reading 'sddre_attitude_input_matrix': B_o at the current or the reference state");
+  }
 };
 
 /// Output of one SddreTracker::update().
@@ -60,10 +74,8 @@ class SddreTracker {
   static constexpr int kSubsystemDim = kDreStateDim;  ///< 6
   static constexpr int kInputDim = kDreInputDim;      ///< 3 per subsystem
 
-  /// Runs both backward sweeps (translation and attitude, eqs. 48-51) along `reference` with
-  /// config's weights and options. Throws InvalidArgument / SolverError as riccati_sweep does.
-  SddreTracker(const QuadrotorParams& params, const ReferenceTrajectory& reference,
-               const SddreTrackerConfig& config = {});
+  /// A tracking controller fills ControlOutput::reference (control/controller.hpp).
+  static constexpr bool kHasReference = true;
 
   /// Uses gain schedules computed beforehand (e.g. once for many forward runs). Their R weights
   /// are used in eq. 44. Throws InvalidArgument when a schedule is of the wrong subsystem, when
@@ -78,6 +90,11 @@ class SddreTracker {
   /// @param x current state, eq. 5 order [m, rad, m/s, rad/s] (InvalidArgument when not finite)
   /// @param out commanded wrench, U, tau, reference and errors. Allocation-free.
   void update(double t, const State& x, SddreTrackerOutput& out) const;
+
+  /// One control step (the controller concept of control/controller.hpp) at tracker time t [s]:
+  /// eq. 44 and eq. 40 on m.x, then euler_des and R_d from the reference's angles and the
+  /// geometric diagnostics against them (Omega_d = W(xi2_ref) xi2dot_ref).
+  void update(double t, const Measurement& m, ControlOutput& out) const;
 
   double t_initial() const { return translation_.t_initial(); }  ///< [s]
   double t_final() const { return translation_.t_final(); }      ///< [s]

@@ -1,5 +1,5 @@
 #include <vpflip/errors.hpp>
-#include <vpflip/latency.hpp>
+#include <vpflip/support/latency.hpp>
 
 #include <algorithm>
 #include <chrono>

@@ -1,14 +1,14 @@
 #pragma once
-/// @file heap_counter.hpp
+/// @file support/heap_counter.hpp
 /// Counts heap allocations made inside a scope, for the "no allocation in the control step"
 /// tests:
 ///
-///     vpflip_test::HeapCounter c;
+///     vpflip::support::HeapCounter c;
 ///     solver.solve(A, B, Q, R);
 ///     EXPECT_EQ(c.allocations(), 0u);
 ///
-/// The counting allocator is defined once per executable, in heap_counter.cpp (linked into
-/// vpflip_tests and vpflip_latency): the global operator new/delete (all forms) are replaced,
+/// The counting allocator is defined once per executable, in heap_counter.cpp (the object
+/// library vpflip_heap_counter, linked into vpflip_tests and vpflip_latency): the global operator new/delete (all forms) are replaced,
 /// and on glibc the C allocator entry points (malloc, calloc, realloc, posix_memalign,
 /// aligned_alloc, memalign) are interposed as well, because Eigen's dynamic matrices allocate
 /// with std::malloc, not new.
@@ -17,7 +17,7 @@
 
 #include <cstddef>
 
-namespace vpflip_test {
+namespace vpflip::support {
 
 /// Allocation calls since program start (operator new plus, on glibc, the C allocator).
 std::size_t heap_allocations_total() noexcept;
@@ -36,4 +36,4 @@ class HeapCounter {
   std::size_t start_;
 };
 
-}  // namespace vpflip_test
+}  // namespace vpflip::support

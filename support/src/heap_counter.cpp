@@ -1,7 +1,7 @@
 // The counting allocator behind heap_counter.hpp, defined once per executable that links it:
 // vpflip_tests (the no-allocation tests) and vpflip_latency (bench/latency.cpp). Replaces the
 // global operator new/delete (all forms) and, on glibc, interposes the C allocator.
-#include "heap_counter.hpp"
+#include <vpflip/support/heap_counter.hpp>
 
 #include <atomic>
 #include <cstdlib>
@@ -130,9 +130,9 @@ void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcep
   VPFLIP_RAW_FREE(p);
 }
 
-namespace vpflip_test {
+namespace vpflip::support {
 std::size_t heap_allocations_total() noexcept {
   return g_allocations.load(std::memory_order_relaxed);
 }
 bool heap_counter_sees_malloc() noexcept { return VPFLIP_TEST_INTERPOSE_MALLOC != 0; }
-}  // namespace vpflip_test
+}  // namespace vpflip::support

@@ -1,5 +1,5 @@
 #pragma once
-/// @file latency.hpp
+/// @file support/latency.hpp
 /// Control-loop latency harness: the regulation control step (controller update + allocation)
 /// timed the way a 1 kHz flight loop runs it. The controller flies the paper's regulation flip
 /// (section 6-2) in closed loop: run_regulation integrates the plant between the steps
@@ -19,7 +19,7 @@
 #include <vpflip/allocation.hpp>
 #include <vpflip/control/regulation.hpp>
 #include <vpflip/params.hpp>
-#include <vpflip/sim.hpp>
+#include <vpflip/sim/runs.hpp>
 
 #include <cstddef>
 #include <cstdint>

@@ -1,7 +1,7 @@
-// Bindings of the control-loop latency harness (latency.hpp). No numerics here.
+// Bindings of the control-loop latency harness (support/latency.hpp). No numerics here.
 #include "convert.hpp"
 
-#include <vpflip/latency.hpp>
+#include <vpflip/support/latency.hpp>
 
 #include <cstdint>
 #include <vector>
@@ -10,7 +10,7 @@ namespace vpflip::bindings {
 
 using namespace pybind11::literals;
 
-void bind_bench(py::module_& m) {
+void bind_support(py::module_& m) {
   m.def(
       "control_step_latency",
       [](sim::RegulationController controller, std::int64_t steps, std::int64_t warmup, bool paced) {

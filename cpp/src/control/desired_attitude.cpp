@@ -8,7 +8,7 @@
 namespace vpflip::control {
 
 void FlipSchedule::validate() const {
-  require_finite("flip.flip_value [rad]", flip_value);
+  require_finite("flip.value [rad]", value);
   require_finite("flip.t1 [s]", t1);
   require_finite("flip.t2 [s]", t2);
   if (!enabled) return;
@@ -24,8 +24,8 @@ void FlipSchedule::validate() const {
 double FlipSchedule::apply(double t, double angle_f) const {
   // eq. 30
   if (!enabled || t < t1) return angle_f;
-  if (t < t2) return flip_value;
-  return angle_f + flip_value;
+  if (t < t2) return value;
+  return angle_f + value;
 }
 
 DesiredAttitude::DesiredAttitude(const QuadrotorParams& params, const DesiredAttitudeConfig& config)

@@ -1,9 +1,9 @@
+#include <vpflip/constants.hpp>
 #include <vpflip/errors.hpp>
-#include <vpflip/model.hpp>
+#include <vpflip/model/euler.hpp>
 #include <vpflip/so3.hpp>
 
 #include <Eigen/LU>
-#include <Eigen/SVD>
 #include <cmath>
 
 namespace vpflip {
@@ -56,6 +56,10 @@ Mat3 coriolis_matrix(const Vec3& inertia, const Vec3& euler, const Vec3& euler_r
   return C;
 }
 
+bool euler_singular(const Vec3& euler) {
+  return !(std::abs(std::cos(euler(1))) >= kEulerSingularityCos);
+}
+
 Vec3 generalized_torque_from_body(const Vec3& euler, const Vec3& tau_body) {
   // Power balance: tau_body . Omega = tau_body . (W xi2dot) = (W^T tau_body) . xi2dot.
   return euler_rate_matrix(euler).transpose() * tau_body;
@@ -65,11 +69,11 @@ namespace {
 
 /// J^-1 b for J = W^T I W, solved as W^-1 I^-1 W^-T b (W is singular only at cos theta = 0).
 Vec3 solve_euler_inertia(const Vec3& inertia, const Vec3& euler, const Vec3& b) {
-  const double ct = std::cos(euler(1));
-  if (!(std::abs(ct) >= 1e-9)) {
+  if (euler_singular(euler)) {
     throw InvalidArgument(
-        "J(xi2) is singular at theta = " + detail::format_value(euler(1)) +
-        " rad (|cos theta| < 1e-9): the Euler-angle model of eq. 6 cannot be evaluated there");
+        "J(xi2) is singular at theta = " + detail::format_value(euler(1)) + " rad (|cos theta| < " +
+        detail::format_value(kEulerSingularityCos) +
+        "): the Euler-angle model of eq. 6 cannot be evaluated there");
   }
   const Mat3 W = euler_rate_matrix(euler);
   const Eigen::PartialPivLU<Mat3> lu(W);
@@ -112,104 +116,6 @@ State EulerModel::rhs(const State& x, const Wrench& u) const {
   State xdot;
   rhs(x, u, xdot);
   return xdot;
-}
-
-PaperSO3Model::PaperSO3Model(const QuadrotorParams& params) : euler_(params) {}
-
-void PaperSO3Model::rhs(const SO3ModelState& s, const Wrench& u, State& xdot, Mat3& Rdot) const {
-  require_finite("state x", s.x);
-  require_finite("rotation R", s.R);
-  require_finite("wrench u", u);
-  // eq. 7: as eq. 6 but with R's third column as the thrust direction; Rdot = R hat(xi2dot).
-  const Vec3 euler = s.x.segment<3>(kEuler);
-  const Vec3 euler_rate = s.x.segment<3>(kEulerRate);
-  xdot.segment<3>(kPosition) = s.x.segment<3>(kVelocity);
-  xdot.segment<3>(kEuler) = euler_rate;
-  xdot.segment<3>(kVelocity) =
-      euler_.translational_acceleration(s.R.col(2), u(kThrust), s.x.segment<3>(kVelocity));
-  xdot.segment<3>(kEulerRate) = euler_.euler_acceleration(euler, euler_rate, u.segment<3>(kTauPhi));
-  Rdot = s.R * so3::hat(euler_rate);
-}
-
-State RigidBodyState::to_state() const {
-  State x;
-  const Vec3 euler = so3::to_euler_zyx(R);
-  x.segment<3>(kPosition) = position;
-  x.segment<3>(kEuler) = euler;
-  x.segment<3>(kVelocity) = velocity;
-  const Mat3 W = euler_rate_matrix(euler);
-  if (std::abs(std::cos(euler(1))) < 1e-9) {
-    // Gimbal lock: W is rank 2 and the Euler rates are not unique; take the minimum-norm ones.
-    x.segment<3>(kEulerRate) = W.jacobiSvd(Eigen::ComputeFullU | Eigen::ComputeFullV).solve(omega);
-  } else {
-    x.segment<3>(kEulerRate) = W.partialPivLu().solve(omega);
-  }
-  return x;
-}
-
-RigidBodyState RigidBodyState::from_state(const State& x) {
-  RigidBodyState s;
-  s.position = x.segment<3>(kPosition);
-  s.velocity = x.segment<3>(kVelocity);
-  s.R = so3::from_euler_zyx(x.segment<3>(kEuler));
-  s.omega = euler_rate_matrix(x.segment<3>(kEuler)) * x.segment<3>(kEulerRate);
-  return s;
-}
-
-RigidBodyModel::RigidBodyModel(const QuadrotorParams& params) : params_(params) { params_.validate(); }
-
-void RigidBodyModel::rhs(const RigidBodyState& s, const Wrench& u, RigidBodyDerivative& d) const {
-  require_finite("position", s.position);
-  require_finite("velocity", s.velocity);
-  require_finite("rotation R", s.R);
-  require_finite("body rate omega", s.omega);
-  require_finite("wrench u", u);
-  d.position_dot = s.velocity;
-  d.velocity_dot = (u(kThrust) / params_.mass) * s.R.col(2) -
-                   params_.drag.cwiseProduct(s.velocity) / params_.mass;
-  d.velocity_dot.z() -= params_.gravity;
-  d.R_dot = s.R * so3::hat(s.omega);
-  const Vec3 Iw = params_.inertia.cwiseProduct(s.omega);
-  d.omega_dot = (u.segment<3>(kTauPhi) - s.omega.cross(Iw)).cwiseQuotient(params_.inertia);
-}
-
-double RigidBodyModel::kinetic_energy(const RigidBodyState& s) const {
-  return 0.5 * params_.mass * s.velocity.squaredNorm() +
-         0.5 * s.omega.dot(params_.inertia.cwiseProduct(s.omega));
-}
-
-Vec3 RigidBodyModel::angular_momentum(const RigidBodyState& s) const {
-  return s.R * params_.inertia.cwiseProduct(s.omega);
-}
-
-SDCPair translation_sdc(const QuadrotorParams& params, TranslationDragReading drag,
-                        TranslationInputReading input) {
-  // eq. 22
-  SDCPair p;
-  p.A.block<3, 3>(0, 3).setIdentity();
-  const Vec3 d = (drag == TranslationDragReading::kMinusDOverM) ? Vec3(-params.drag / params.mass)
-                                                                 : Vec3(-params.mass * params.drag);
-  p.A.block<3, 3>(3, 3) = d.asDiagonal();
-  const double b = (input == TranslationInputReading::kAcceleration) ? 1.0 : params.mass;
-  p.B.block<3, 3>(3, 0) = b * Mat3::Identity();
-  return p;
-}
-
-SDCPair attitude_sdc(const QuadrotorParams& params, const Vec3& euler, const Vec3& euler_rate) {
-  // eq. 23
-  SDCPair p;
-  const Mat3 C = coriolis_matrix(params.inertia, euler, euler_rate);
-  const Mat3 J = euler_inertia_matrix(params.inertia, euler);
-  const double ct = std::cos(euler(1));
-  if (!(std::abs(ct) >= 1e-9)) {
-    throw InvalidArgument("attitude SDC (eq. 23): J(xi2) is singular at theta = " +
-                          detail::format_value(euler(1)) + " rad");
-  }
-  const Mat3 Jinv = J.inverse();
-  p.A.block<3, 3>(0, 3).setIdentity();
-  p.A.block<3, 3>(3, 3) = -Jinv * C;
-  p.B.block<3, 3>(3, 0) = Jinv;
-  return p;
 }
 
 }  // namespace vpflip

@@ -1,5 +1,6 @@
 #include <vpflip/control/sddre_tracker.hpp>
 #include <vpflip/errors.hpp>
+#include <vpflip/model/euler.hpp>
 #include <vpflip/so3.hpp>
 
 #include <cmath>
@@ -15,18 +16,6 @@ const QuadrotorParams& validated(const QuadrotorParams& p) {
 }
 
 }  // namespace
-
-SddreTracker::SddreTracker(const QuadrotorParams& params, const ReferenceTrajectory& reference,
-                           const SddreTrackerConfig& config)
-    : params_(validated(params)),
-      config_(config),
-      reference_(reference),
-      translation_(riccati_sweep(params_, reference_, DreSubsystem::kTranslation,
-                                 config.translation, config.sweep, config.drag, config.input)),
-      attitude_(riccati_sweep(params_, reference_, DreSubsystem::kAttitude, config.attitude,
-                              config.sweep, config.drag, config.input)) {
-  check_and_prepare();
-}
 
 SddreTracker::SddreTracker(const QuadrotorParams& params, const ReferenceTrajectory& reference,
                            GainSchedule translation, GainSchedule attitude,
@@ -106,6 +95,24 @@ void SddreTracker::update(double t, const State& x, SddreTrackerOutput& out) con
 
   out.position_error = x.segment<3>(kPosition) - out.reference.segment<3>(kPosition);
   out.euler_error = x.segment<3>(kEuler) - out.reference.segment<3>(kEuler);
+}
+
+void SddreTracker::update(double t, const Measurement& m, ControlOutput& out) const {
+  SddreTrackerOutput o;
+  update(t, m.x, o);
+  out.wrench = o.wrench;
+  out.u_t = o.U;
+  out.reference = o.reference;
+  out.euler_des = o.reference.segment<3>(kEuler);
+  out.euler_error = o.euler_error;
+  out.R_d = so3::from_euler_zyx(out.euler_des);
+  const Vec3 Omega_d =
+      euler_rate_matrix(out.euler_des) * o.reference.segment<3>(kEulerRate);  // body rate of x_ref
+  set_attitude_errors(m.R, m.omega, Omega_d, kDefaultERFloor, out);
+  out.care_status = CareStatus::kOk;  // no per-step Riccati solve: the gains are scheduled
+  out.gain_held = false;
+  out.sdc_singular = false;
+  out.care_iterations = 0;
 }
 
 }  // namespace vpflip::control

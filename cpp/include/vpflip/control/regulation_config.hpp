@@ -1,0 +1,61 @@
+#pragma once
+/// @file control/regulation_config.hpp
+/// Configuration of the regulation controllers (sections 3 and 6-2) and the outer loop they
+/// share: eq. 24's u_t, the desired attitude of section 3 with eq. 30, and the thrust.
+
+#include <vpflip/constants.hpp>
+#include <vpflip/control/attitude_sdre.hpp>
+#include <vpflip/control/controller.hpp>
+#include <vpflip/control/desired_attitude.hpp>
+#include <vpflip/control/translation_lqr.hpp>
+#include <vpflip/params.hpp>
+#include <vpflip/types.hpp>
+
+namespace vpflip::control {
+
+/// Common configuration of the regulation controllers.
+struct RegulationConfig {
+  TranslationLqrConfig translation;
+  AttitudeSdreConfig attitude;
+  DesiredAttitudeConfig desired;
+  ThrustProjectionReading thrust_projection = ThrustProjectionReading::kColumn;
+  Vec3 target_position = Vec3::Zero();  ///< xi1_des [m]
+  Vec3 target_velocity = Vec3::Zero();  ///< xi1dot_des [m/s]
+  double e_R_floor = kDefaultERFloor;  ///< floor of e_R's denominator (reading "e_R_floor") [-]
+
+  /// Section 6-2 as the paper flies it: the defaults (its weights, the flip of eq. 30) and the
+  /// target (-3, 2, 1) m.
+  static RegulationConfig paper();
+
+  /// Every field as f(name, member pointer, doc).
+  template <class F>
+  static void fields(F&& f) {
+    f("translation", &RegulationConfig::translation, "translational LQR (eqs. 22, 24, 26)");
+    f("attitude", &RegulationConfig::attitude, "attitude SDRE weights (eq. 27)");
+    f("desired", &RegulationConfig::desired, "desired attitude and flip schedule (section 3, eq. 30)");
+    f("thrust_projection", &RegulationConfig::thrust_projection,
+      "reading 'thrust_projection' of the thrust formula");
+    f("target_position", &RegulationConfig::target_position, "xi1_des [m]");
+    f("target_velocity", &RegulationConfig::target_velocity, "xi1dot_des [m/s]");
+    f("e_R_floor", &RegulationConfig::e_R_floor, "floor of e_R's denominator (reading 'e_R_floor') [-]");
+  }
+};
+
+/// The outer loop both regulation controllers share: eq. 24's u_t, R_d (section 3, eq. 30)
+/// and the thrust (the formula before eq. 28) for the attitude R; writes u_t, euler_des, R_d,
+/// the thrust and psi of `out`.
+class RegulationOuterLoop {
+ public:
+  RegulationOuterLoop(const QuadrotorParams& params, const RegulationConfig& config);
+  /// @param t [s]  @param x eq. 5 states  @param R attitude used for the thrust and Psi
+  void update(double t, const State& x, const Mat3& R, ControlOutput& out);
+
+ private:
+  QuadrotorParams params_;
+  RegulationConfig config_;
+  TranslationLqr lqr_;
+  DesiredAttitude desired_;
+  DesiredAttitudeOutput desired_out_;
+};
+
+}  // namespace vpflip::control

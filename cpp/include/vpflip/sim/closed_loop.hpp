@@ -1,0 +1,123 @@
+#pragma once
+/// @file sim/closed_loop.hpp
+/// The one closed-loop driver: any plant (plant/plant.hpp) with any controller
+/// (control/controller.hpp), once per control period
+///
+///     measure -> control -> allocate -> record -> integrate (dt steps, zero-order hold),
+///
+/// with the allocator's previous C_T from the last allocation (reading "ct_prev": rebuilt from
+/// the saturated blades; the first step starts from hover). Everything is built before the
+/// loop; nothing in it allocates. A run that fails (the model cannot be evaluated, a state
+/// diverges) stops with the step and the reason. See docs/architecture.md.
+
+#include <vpflip/allocation.hpp>
+#include <vpflip/control/controller.hpp>
+#include <vpflip/plant/plant.hpp>
+#include <vpflip/sim/config.hpp>
+#include <vpflip/sim/integrator.hpp>
+#include <vpflip/sim/step_record.hpp>
+#include <vpflip/so3.hpp>
+
+#include <chrono>
+#include <exception>
+#include <sstream>
+#include <string>
+#include <type_traits>
+
+namespace vpflip::sim {
+
+/// Called by the closed loop around each control step: before_step(k) just before the
+/// controller's update at t_k, after_step(k) just after the allocation of its wrench.
+/// The latency harness times the steps with it. Called on the loop's thread; must not throw.
+class StepObserver {
+ public:
+  virtual ~StepObserver() = default;
+  virtual void before_step(int k) noexcept = 0;
+  virtual void after_step(int k) noexcept = 0;
+};
+
+/// How a closed-loop run ended.
+struct RunStatus {
+  bool ok = true;            ///< false: diverged or the model could not be evaluated
+  int failed_step = -1;      ///< first failing control step, or -1
+  std::string message;       ///< why it failed (empty when ok)
+  int steps_run = 0;         ///< records written (control steps + 1 when the run finished)
+  double wall_time_s = 0.0;  ///< time spent in the loop [s]
+};
+
+/// Whether a controller type follows a reference (declares kHasReference = true).
+template <class C, class = void>
+struct has_reference : std::false_type {};
+template <class C>
+struct has_reference<C, std::void_t<decltype(C::kHasReference)>>
+    : std::bool_constant<C::kHasReference> {};
+
+/// Flies `controller` on `plant` from cfg's initial state for cfg.steps() control periods,
+/// calling sink.record(const StepRecord&) once per control step (rows 0..N). Throws nothing
+/// for a failing run (RunStatus says where and why); cfg must be validated.
+template <class Plant, class Controller, class Sink>
+RunStatus run_closed_loop(const Plant& plant, Controller& controller,
+                          const VariablePitchAllocator& allocator, const SimConfig& cfg, Sink& sink,
+                          StepObserver* observer = nullptr) {
+  const int n = cfg.steps();
+  const int substeps = cfg.substeps();
+  const double period = cfg.period();
+  const double h = cfg.dt;
+  RunStatus status;
+  typename Plant::State s = plant.initial_state(cfg.x0, cfg.R0);
+  StepRecord rec;
+  rec.state.x = cfg.x0;  // the previous measurement of the first measure() (continuous angles)
+  plant::ActuatorCommand command;
+  RotorVec ct_prev = allocator.hover_ct();  // the first step starts from hover (reading "ct_prev")
+
+  const auto t_start = std::chrono::steady_clock::now();
+  int k = 0;
+  try {
+    plant.measure(s, rec.state);
+    for (k = 0; k <= n; ++k) {
+      const double t = k * period;
+      if (observer != nullptr) observer->before_step(k);
+      controller.update(t, rec.state, rec.control);
+      allocator.allocate(rec.control.wrench, ct_prev, rec.allocation);
+      if (observer != nullptr) observer->after_step(k);
+      ct_prev = rec.allocation.ct;  // the C_T rebuilt from the saturated blades (reading "ct_prev")
+      command.wrench = rec.allocation.applied;
+      command.alpha = rec.allocation.alpha;
+      command.ct = rec.allocation.ct;
+
+      rec.t = t;
+      rec.det_R = rec.state.R.determinant();
+      rec.orthogonality = so3::orthogonality_error(rec.state.R);
+      sink.record(rec);
+      status.steps_run = k + 1;
+      if (k == n) break;
+
+      for (int j = 0; j < substeps; ++j) {
+        rk4_step(plant, t + j * h, h, command, cfg.attitude_integrator, s);
+      }
+      if (!s.y.allFinite() || !s.R.allFinite() ||
+          s.y.template lpNorm<Eigen::Infinity>() > cfg.divergence_limit) {
+        std::ostringstream os;
+        os << "diverged at step " << k + 1 << " (t = " << (k + 1) * period
+           << " s): a state left the bound divergence_limit = " << cfg.divergence_limit
+           << " or became non-finite";
+        status.ok = false;
+        status.failed_step = k + 1;
+        status.message = os.str();
+        break;
+      }
+      plant.measure(s, rec.state);
+    }
+  } catch (const std::exception& e) {
+    std::ostringstream os;
+    os << "failed at step " << k << " (t = " << k * period << " s): " << e.what();
+    status.ok = false;
+    status.failed_step = k;
+    status.message = os.str();
+  }
+  status.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return status;
+}
+
+}  // namespace vpflip::sim

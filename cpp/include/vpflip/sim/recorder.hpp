@@ -1,0 +1,36 @@
+#pragma once
+/// @file sim/recorder.hpp
+/// The sink of the standard runs: every record goes into the metrics, and into the log unless
+/// the run keeps metrics only (SimConfig::record_log).
+
+#include <vpflip/sim/config.hpp>
+#include <vpflip/sim/log.hpp>
+#include <vpflip/sim/metrics.hpp>
+#include <vpflip/sim/step_record.hpp>
+
+namespace vpflip::sim {
+
+class Recorder {
+ public:
+  /// @param target the position final errors are measured from [m]
+  /// @param has_reference the controller follows a reference (the log keeps it)
+  Recorder(const SimConfig& cfg, const Vec3& target, bool has_reference)
+      : log_(cfg.record_log ? SimLog(cfg.steps() + 1, has_reference) : SimLog()),
+        keep_log_(cfg.record_log),
+        metrics_(target, has_reference) {}
+
+  void record(const StepRecord& rec) {
+    if (keep_log_) log_.append(rec);
+    metrics_.add(rec);
+  }
+
+  SimLog& log() { return log_; }
+  RunMetrics metrics() const { return metrics_.result(); }
+
+ private:
+  SimLog log_;
+  bool keep_log_;
+  MetricsAccumulator metrics_;
+};
+
+}  // namespace vpflip::sim

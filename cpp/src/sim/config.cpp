@@ -1,0 +1,37 @@
+#include <vpflip/constants.hpp>
+#include <vpflip/errors.hpp>
+#include <vpflip/sim/config.hpp>
+#include <vpflip/so3.hpp>
+
+#include <cmath>
+
+namespace vpflip::sim {
+
+void SimConfig::validate() const {
+  require_positive("dt [s]", dt);
+  require_nonnegative("control_period [s]", control_period);
+  if (control_period > 0.0) {
+    const double ratio = control_period / dt;
+    if (!(ratio >= 1.0 - 1e-9) || std::abs(ratio - std::round(ratio)) > 1e-9 * ratio) {
+      throw InvalidArgument("control_period [s] must be a whole multiple of dt = " +
+                            detail::format_value(dt) + " s, got " + detail::format_value(control_period));
+    }
+  }
+  require_positive("t_final [s]", t_final);
+  if (t_final < period()) {
+    throw InvalidArgument("t_final [s] must be >= the control period " + detail::format_value(period()) +
+                          " s, got " + detail::format_value(t_final));
+  }
+  if (t_final / dt > 1e8) {
+    throw InvalidArgument("t_final / dt must be <= 1e8 steps, got " + detail::format_value(t_final / dt));
+  }
+  require_finite("x0", x0);
+  so3::require_rotation("R0", R0, kInitialRotationTolerance);
+  require_positive("divergence_limit", divergence_limit);
+}
+
+int SimConfig::steps() const { return static_cast<int>(std::lround(t_final / period())); }
+
+int SimConfig::substeps() const { return static_cast<int>(std::lround(period() / dt)); }
+
+}  // namespace vpflip::sim

@@ -1,0 +1,97 @@
+"""Scenario -> the compiled core's configuration objects, by one generic mechanism.
+
+Every key of the schema that sets a core field names it (``Key.core``, e.g.
+``"regulation.translation.Q"``); :func:`build` walks the schema once and assigns each value
+along its path, converting by the type of the field it lands on: an enum field takes the
+member of the same (upper-case) name, a square-matrix field takes a diagonal (a list) or a
+multiple of the identity (a number). The few keys that are not one field (the initial state,
+the Q_t reading, Table 1's k reading) are derived below, each in one place.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from vpflip import _core
+from vpflip._schema import Q_T_READINGS, SCHEMA
+from vpflip.scenario import Scenario
+
+
+@dataclass
+class CoreConfig:
+    """The core objects of one scenario (every one built, whatever the run kind)."""
+
+    params: _core.QuadrotorParams
+    allocator: _core.AllocatorOptions
+    sim: _core.SimConfig
+    regulation: _core.RegulationConfig
+    tracker: _core.SddreTrackerConfig
+
+
+def _convert(current: Any, value: Any) -> Any:
+    """`value` (from TOML) as the type of the core field that holds `current`."""
+    if hasattr(type(current), "__members__") and isinstance(value, str):
+        return type(current).__members__[value.upper()]
+    if isinstance(current, np.ndarray) and current.ndim == 2 and current.shape[0] == current.shape[1]:
+        return np.diag(value) if isinstance(value, (list, tuple)) else value * np.eye(current.shape[0])
+    return value
+
+
+def _assign(root: Any, path: str, value: Any) -> None:
+    *parents, field = path.split(".")
+    obj = root
+    for name in parents:
+        obj = getattr(obj, name)  # nested structs are references into their owner
+    setattr(obj, field, _convert(getattr(obj, field), value))
+
+
+def build(s: Scenario) -> CoreConfig:
+    """Every core object of `s`, each field set from its key (validated by the core where it
+    has a validate())."""
+    cfg = CoreConfig(params=_core.QuadrotorParams.paper(
+                         _core.KLiftReading.__members__[s["vehicle"]["k_lift_reading"].upper()]),
+                     allocator=_core.AllocatorOptions(), sim=_core.SimConfig(),
+                     regulation=_core.RegulationConfig(), tracker=_core.SddreTrackerConfig())
+    for table, keys in SCHEMA.items():
+        for key, spec in keys.items():
+            for path in spec.core_paths:
+                root, _, rest = path.partition(".")
+                _assign(getattr(cfg, root), rest, s[table][key])
+    # Derived: Q_t from the reading when weights.Q_t is not given (reading "q_t").
+    q_t = s["weights"]["Q_t"]
+    cfg.regulation.translation.Q = np.diag(q_t if q_t is not None else Q_T_READINGS[s["readings"]["q_t"]])
+    # Derived: the initial state of eq. 5 at rest, R(0) = R_ZYX(xi2(0)).
+    sim = s["simulation"]
+    x0 = np.zeros(_core.STATE_DIM)
+    x0[_core.StateIndex.X:_core.StateIndex.Z + 1] = sim["initial_position"]
+    x0[_core.StateIndex.PHI:_core.StateIndex.PSI + 1] = sim["initial_euler"]
+    cfg.sim.x0 = x0
+    cfg.sim.R0 = _core.so3.from_euler_zyx(*sim["initial_euler"])
+    cfg.params.validate()
+    cfg.allocator.validate()
+    return cfg
+
+
+def params_from_scenario(s: Scenario) -> _core.QuadrotorParams:
+    """QuadrotorParams of the scenario's [vehicle] table, validated by the core."""
+    return build(s).params
+
+
+def regulation_config(s: Scenario) -> _core.RegulationConfig:
+    """The core's RegulationConfig of a scenario."""
+    return build(s).regulation
+
+
+def allocator_options(s: Scenario) -> _core.AllocatorOptions:
+    return build(s).allocator
+
+
+def sim_config(s: Scenario) -> _core.SimConfig:
+    return build(s).sim
+
+
+def tracker_config(s: Scenario) -> _core.SddreTrackerConfig:
+    return build(s).tracker
