@@ -55,24 +55,25 @@ target_link_libraries(vpflip_core PUBLIC vpflip_control SUNDIALS::cvodes)
 # Test and benchmark helpers: the counting allocator and the latency harness (support/).
 add_subdirectory(support)
 
-if(NOT SKBUILD)
-  include(CMakePackageConfigHelpers)
-  install(TARGETS vpflip_control vpflip_core EXPORT vpflipTargets
-    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(DIRECTORY cpp/include/vpflip DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(EXPORT vpflipTargets NAMESPACE vpflip::
-    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vpflip)
-  configure_package_config_file(cmake/vpflipConfig.cmake.in
-    ${CMAKE_CURRENT_BINARY_DIR}/vpflipConfig.cmake
-    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vpflip)
-  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/vpflipConfigVersion.cmake
-    COMPATIBILITY SameMinorVersion)
-  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/vpflipConfig.cmake
-    ${CMAKE_CURRENT_BINARY_DIR}/vpflipConfigVersion.cmake
-    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vpflip)
-endif()
+# The C++ package (install component "cpp"): both libraries, the headers and the CMake config for
+# find_package(vpflip). Declared in every build, the wheel's too, so that `make test` compiles once
+# and installs the C++ package from the same tree (the wheel installs only component "python").
+include(CMakePackageConfigHelpers)
+install(TARGETS vpflip_control vpflip_core EXPORT vpflipTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT cpp
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT cpp
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY cpp/include/vpflip DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT cpp)
+install(EXPORT vpflipTargets NAMESPACE vpflip::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vpflip COMPONENT cpp)
+configure_package_config_file(cmake/vpflipConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/vpflipConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vpflip)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/vpflipConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/vpflipConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/vpflipConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vpflip COMPONENT cpp)
 
 if(VPFLIP_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
@@ -82,9 +83,9 @@ if(VPFLIP_BUILD_PYTHON)
   pybind11_add_module(_core ${VPFLIP_BINDING_SOURCES})
   target_link_libraries(_core PRIVATE vpflip::core vpflip::latency)
   if(SKBUILD)
-    install(TARGETS _core DESTINATION vpflip)
+    install(TARGETS _core DESTINATION vpflip COMPONENT python)
     # The readings table ships with the package: the reproduction report quotes its "why".
-    install(FILES docs/readings.md DESTINATION vpflip)
+    install(FILES docs/readings.md DESTINATION vpflip COMPONENT python)
   endif()
 endif()
 

@@ -16,16 +16,15 @@ INSTALL_PREFIX := $(BUILD)/install
 CONSUMER_BUILD := $(BUILD)/consumer
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench clean stubs docs gallery
+.PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench benchmarks clean \
+        stubs docs gallery
 
-help:
-	@echo "make demo   - set up everything, then run the main job"
-	@echo "make test   - set up everything, then run every test (C++ and Python)"
-	@echo "make bench  - build and run the benchmarks"
-	@echo "make benchmarks - measure every figure and rewrite BENCHMARKS.md"
+# Every target with one line each: the "## " comment after its name.
+help:  ## this list
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/^([a-z-]+):.*## (.*)/  make \1\t\2/' | expand -t 22
 
 # Debian packages, installed only when one is missing.
-deps:
+deps:  ## install the Debian packages that are missing (apt, --no-install-recommends)
 	@missing=""; for p in $(APT_PACKAGES); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
 	done; \
@@ -35,52 +34,53 @@ deps:
 	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y --no-install-recommends $$missing; \
 	fi
 
-$(VENV)/.ready: pyproject.toml
+$(VENV)/.ready: pyproject.toml requirements-dev.txt
 	$(PYTHON) -m venv $(VENV)
 	$(PIP) install -q --upgrade pip
-	$(PIP) install -q "scikit-build-core>=0.10" "pybind11>=3.0" cmake ninja \
-	  numpy scipy sympy matplotlib pytest
+	$(PIP) install -q -r requirements-dev.txt
 	touch $@
 
-venv: $(VENV)/.ready
+venv: $(VENV)/.ready  ## the virtual environment .venv with the pinned tools (requirements-dev.txt)
 
-# Non-editable install with a persistent build folder of its own (incremental rebuilds).
-# flock serialises concurrent installs from parallel shells.
-install: deps venv
+# The core is compiled once: the wheel build (scikit-build-core, a persistent build folder)
+# builds the libraries, the module, the C++ tests and the benchmarks in $(CPP_BUILD); ctest and
+# the consumer test use that same tree. flock serialises concurrent installs from parallel shells.
+install: deps venv  ## build everything once (libraries, module, C++ tests, benchmarks) and install the package
 	@mkdir -p $(BUILD)
 	flock $(BUILD)/.install.lock $(PIP) install -q --no-build-isolation --no-deps \
-	  -Cbuild-dir=$(BUILD)/wheel .
+	  -Cbuild-dir=$(CPP_BUILD) -Ccmake.define.VPFLIP_BUILD_TESTS=ON -Ccmake.define.VPFLIP_BUILD_BENCH=ON .
 
-cpp: deps
-	cmake -S . -B $(CPP_BUILD) -G Ninja -DVPFLIP_BUILD_TESTS=ON -DVPFLIP_BUILD_BENCH=ON -DCMAKE_BUILD_TYPE=Release
-	cmake --build $(CPP_BUILD) -j $(JOBS)
+cpp: install  ## the C++ libraries, tests and benchmarks (built by install)
 
-cpp-test: cpp
+cpp-test: cpp  ## the GoogleTest suite and the benchmark smoke tests (ctest)
 	cd $(CPP_BUILD) && ctest --output-on-failure -j $(JOBS)
 
-# Install the core into a fresh prefix and build the separate consumer project against it.
-consumer-test: cpp
+# Install the C++ package (component "cpp") from the same tree into a fresh prefix and build the
+# separate consumer project against it with find_package(vpflip).
+consumer-test: cpp  ## install the C++ package and build and run examples/cpp_consumer against it
 	rm -rf $(INSTALL_PREFIX) $(CONSUMER_BUILD)
-	cmake --install $(CPP_BUILD) --prefix $(INSTALL_PREFIX)
+	cmake --install $(CPP_BUILD) --component cpp --prefix $(INSTALL_PREFIX)
 	cmake -S examples/cpp_consumer -B $(CONSUMER_BUILD) -G Ninja \
 	  -DCMAKE_PREFIX_PATH=$(abspath $(INSTALL_PREFIX))
 	cmake --build $(CONSUMER_BUILD)
 	$(CONSUMER_BUILD)/vpflip_consumer
 
-py-test: install
-	MPLBACKEND=Agg $(PY) -m pytest -q tests/python
+# Two workers: the suite's slow tests are independent processes' worth of work each.
+PYTEST_WORKERS ?= $(JOBS)
+py-test: install  ## the Python suite (pytest, $(PYTEST_WORKERS) workers)
+	MPLBACKEND=Agg $(PY) -m pytest -q -n $(PYTEST_WORKERS) tests/python
 
-test: cpp-test consumer-test py-test
+test: cpp-test consumer-test py-test  ## install what is missing, then run every test (C++ and Python)
 	@echo "all tests passed"
 
 # The main job: the paper's runs and out/report.html. A second run refuses the non-empty out/
 # (no silent overwrite): remove it, or pass DEMO_FLAGS=--force.
 DEMO_FLAGS ?=
-demo: install
+demo: install  ## install what is missing, then run the main job (vpflip reproduce --out out/ --animate)
 	MPLBACKEND=Agg $(VENV)/bin/vpflip reproduce --out out/ --animate $(DEMO_FLAGS)
 	@echo "open out/report.html (self-contained; report.md beside it, each run in out/<run>/)"
 
-bench: deps
+bench: deps  ## build (Release) and run the Google Benchmark suite
 	cmake -S . -B $(BUILD)/bench -G Ninja -DVPFLIP_BUILD_BENCH=ON -DCMAKE_BUILD_TYPE=Release
 	cmake --build $(BUILD)/bench -j $(JOBS)
 	$(BUILD)/bench/bench/vpflip_bench
@@ -88,15 +88,14 @@ bench: deps
 # BENCHMARKS.md from one command (bench/write_benchmarks.py): builds the benchmarks (Release) in
 # the same folder as `make bench`, runs vpflip_bench, vpflip_latency, the TPBVP solves and
 # bench/compare.py, and writes every figure with its target and the machine it ran on.
-.PHONY: benchmarks
-benchmarks: install
+benchmarks: install  ## measure every figure and rewrite BENCHMARKS.md
 	$(PY) bench/write_benchmarks.py --build-dir $(BUILD)/bench --jobs $(JOBS)
 
-clean:
+clean:  ## remove build/, .venv/ and out/
 	rm -rf $(BUILD) $(VENV) out
 
 # Regenerate the type stubs of the compiled module (python/vpflip/_core.pyi) from the build.
-stubs: install
+stubs: install  ## regenerate python/vpflip/_core.pyi from the compiled module
 	$(PIP) install -q pybind11-stubgen
 	rm -rf $(BUILD)/stubs
 	cd $(BUILD) && ../$(VENV)/bin/pybind11-stubgen vpflip._core -o stubs --numpy-array-use-type-var 2>/dev/null || \
@@ -104,13 +103,13 @@ stubs: install
 	$(PY) tools/merge_stubs.py $(BUILD)/stubs/vpflip/_core python/vpflip/_core.pyi
 
 # Regenerate docs/scenarios.md from the scenario schema (a test checks it is current).
-docs: install
+docs: install  ## regenerate docs/scenarios.md from the scenario schema
 	$(PY) -c "from vpflip.scenario import schema_markdown; print(schema_markdown(), end='')" > docs/scenarios.md.tmp
 	mv docs/scenarios.md.tmp docs/scenarios.md
 
 # The README's gallery: three figures and the regulation animation from a fresh reproduction.
 GALLERY := docs/gallery
-gallery: install
+gallery: install  ## regenerate the README's gallery (docs/gallery/) from a fresh reproduction
 	rm -rf $(BUILD)/gallery
 	MPLBACKEND=Agg $(VENV)/bin/vpflip reproduce --out $(BUILD)/gallery --animate --quiet
 	mkdir -p $(GALLERY)

@@ -48,8 +48,8 @@ def golden(name: str) -> dict:
 
 
 def main(dst: str) -> int:
-    data = {"note": "recorded from main before the closed-loop redesign (issue 11); "
-                    "see tools/record_golden.py",
+    data = {"note": "recorded by tools/record_golden.py; the reason of every re-recording is in "
+                    "CHANGELOG.md",
             "runs": {name: golden(name) for name in RUNS}}
     Path(dst).write_text(json.dumps(data, indent=1) + "\n")
     return 0

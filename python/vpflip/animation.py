@@ -35,7 +35,7 @@ import numpy as np
 
 from vpflip import _core
 from vpflip._io import atomic_write_bytes, new_file_mode
-from vpflip.log import EULER, POSITION
+from vpflip.state import EULER, POSITION
 
 if TYPE_CHECKING:  # pragma: no cover
     from PIL import Image as PILImage

@@ -11,7 +11,7 @@ import numpy as np
 
 from vpflip import _core
 from vpflip.core_config import build
-from vpflip.log import EULER, POSITION, RATES, VELOCITY
+from vpflip.state import EULER, POSITION, RATES, VELOCITY
 from vpflip.scenario import Scenario, load_scenario
 from vpflip.simulation import simulate
 

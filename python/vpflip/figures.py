@@ -9,7 +9,7 @@ import numpy as np
 
 from vpflip import _core
 from vpflip._io import atomic_write_bytes
-from vpflip.log import EULER, POSITION, RATES, VELOCITY
+from vpflip.state import EULER, POSITION, RATES, VELOCITY
 from vpflip.plotting import plot_path_3d
 
 _T = int(_core.WrenchIndex.THRUST)

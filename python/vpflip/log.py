@@ -15,14 +15,10 @@ import numpy as np
 
 from vpflip import _core
 
+from vpflip.state import EULER, POSITION, RATES, VELOCITY
+
 __all__ = ["Log", "POSITION", "EULER", "VELOCITY", "RATES", "FIELDS"]
 
-_S = _core.StateIndex
-#: Column slices of the 12 states of eq. 5 (from the core's StateIndex).
-POSITION = slice(int(_S.X), int(_S.Z) + 1)
-EULER = slice(int(_S.PHI), int(_S.PSI) + 1)
-VELOCITY = slice(int(_S.DX), int(_S.DZ) + 1)
-RATES = slice(int(_S.DPHI), int(_S.DPSI) + 1)
 #: The core's field list: name -> {cols, dtype, doc, csv_columns, ...}.
 FIELDS: dict[str, dict] = {f["name"]: f for f in _core.LOG_FIELDS}
 

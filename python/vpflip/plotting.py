@@ -23,7 +23,7 @@ from matplotlib.figure import Figure
 
 from vpflip import _core
 from vpflip._io import atomic_write_bytes
-from vpflip.log import EULER, POSITION, RATES, VELOCITY
+from vpflip.state import EULER, POSITION, RATES, VELOCITY
 
 if TYPE_CHECKING:  # pragma: no cover
     from vpflip.tpbvp import FlipTrajectory

@@ -424,3 +424,23 @@ def test_public_names_are_exported():
                  "EulerSingularityError"):
         assert name in vpflip.__all__ and hasattr(vpflip, name)
     assert issubclass(vpflip.TrajectorySolverError, vpflip.SolverError)
+
+
+def test_the_generated_source_is_the_same_whatever_the_hash_seed():
+    # Sets of sympy symbols iterate in hash order; the derivation must not depend on it, or the
+    # tracking run's numbers would depend on the process that filled the cache (found and fixed
+    # with the golden test).
+    import hashlib
+    import os
+    import subprocess
+    import sys
+
+    code = ("import hashlib\nfrom vpflip.tpbvp import _symbolic\n"
+            "print(hashlib.sha256(_symbolic.generate_source('k').encode()).hexdigest())")
+    digests = set()
+    for seed in ("1", "2"):
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                           timeout=300, check=True)
+        digests.add(r.stdout.strip())
+    assert len(digests) == 1, digests

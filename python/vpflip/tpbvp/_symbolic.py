@@ -29,6 +29,8 @@ from typing import Callable
 
 import sympy as sp
 
+from vpflip.state import EULER, RATES, VELOCITY
+
 #: Bump when the generated module's calling convention changes (also part of the cache key).
 CODEGEN_FORMAT = 1
 
@@ -116,9 +118,9 @@ def build_model() -> SymbolicModel:
     u = sp.symbols("u_0:6")
     p = sp.symbols(" ".join(PARAM_NAMES))
     m, g, Dx, Dy, Dz, Ixx, Iyy, Izz = p
-    phi, theta, psi = x[3:6]
-    vel = sp.Matrix(x[6:9])
-    rate = sp.Matrix(x[9:12])
+    phi, theta, psi = x[EULER]
+    vel = sp.Matrix(x[VELOCITY])
+    rate = sp.Matrix(x[RATES])
     e3 = sp.Matrix([0, 0, 1])
 
     # eqs. 38-40: T_B = m R3^T (U + g e3), so R3 T_B / m = R3 R3^T (U + g e3) in eq. 6.
@@ -189,9 +191,11 @@ def _forward_mode(assignments: list[tuple[sp.Symbol, sp.Expr]], outputs: list[sp
     names = sp.numbered_symbols(prefix)
 
     def grad_of(expr: sp.Expr) -> dict[int, sp.Expr]:
+        # Sets of symbols iterate in hash order, which changes with PYTHONHASHSEED: sort them, so
+        # that the nodes, their names and the generated source are the same in every process.
         res: dict[int, sp.Expr] = {}
-        free = expr.free_symbols
-        for v in free & wrt_set:
+        free = sorted(expr.free_symbols, key=sp.default_sort_key)
+        for v in (v for v in free if v in wrt_set):
             res[index[v]] = sp.diff(expr, v)
         for w in free:
             g = grads.get(w)
@@ -200,7 +204,7 @@ def _forward_mode(assignments: list[tuple[sp.Symbol, sp.Expr]], outputs: list[sp
                 if dw != 0:
                     for j, gj in g.items():
                         res[j] = res.get(j, 0) + dw * gj
-        return {j: e for j, e in res.items() if e != 0}
+        return {j: res[j] for j in sorted(res) if res[j] != 0}
 
     for sym, expr in assignments:
         named: dict[int, sp.Expr] = {}

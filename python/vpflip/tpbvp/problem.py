@@ -13,6 +13,7 @@ from typing import Any, Literal, Mapping, Optional, Sequence, Union
 import numpy as np
 
 from vpflip import _core
+from vpflip.state import DIM, EULER, POSITION
 
 ArrayLike = Union[Sequence[float], np.ndarray]
 FlipAxis = Literal["roll", "pitch"]
@@ -208,15 +209,15 @@ class FlipProblem:
     @property
     def x0(self) -> np.ndarray:
         """Initial state (eq. 5 order), at rest."""
-        x = np.zeros(12)
-        x[0:3], x[3:6] = self.start_position, self.start_euler
+        x = np.zeros(DIM)
+        x[POSITION], x[EULER] = self.start_position, self.start_euler
         return x
 
     @property
     def xf(self) -> np.ndarray:
         """Final state (eq. 5 order), at rest."""
-        x = np.zeros(12)
-        x[0:3], x[3:6] = self.end_position, self.final_euler
+        x = np.zeros(DIM)
+        x[POSITION], x[EULER] = self.end_position, self.final_euler
         return x
 
     @property

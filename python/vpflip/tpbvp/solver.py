@@ -31,6 +31,20 @@ import numpy as np
 
 from vpflip import _core
 from vpflip._io import atomic_write_text
+from vpflip.state import DIM, EULER, POSITION, RATES, STATE as X, VELOCITY
+
+#: The co-states lambda in the TPBVP's unknowns y = (x, lambda) (section 4).
+LAMBDA = slice(DIM, 2 * DIM)
+#: The poses (xi1, xi2) and their rates (xi1dot, xi2dot) in x; the controls enter the rows of
+#: the rates (eq. 6).
+POSES = slice(POSITION.start, EULER.stop)
+POSE_RATES = slice(VELOCITY.start, RATES.stop)
+#: The controls u = (U [m/s^2], tau_B [N m]) of eq. 37.
+U = slice(0, 3)
+TAU = slice(3, 6)
+_THETA = int(_core.StateIndex.THETA)
+#: The rows of F(y, u) that depend on u: all but the poses' (their rates do not).
+_U_ROWS = slice(POSE_RATES.start, None)
 from vpflip.tpbvp._cache import CompiledSystem, load_compiled_system
 from vpflip.tpbvp.problem import ArrayLike, FlipProblem
 
@@ -135,8 +149,8 @@ class _System:
     def fun(self, t: np.ndarray, y: np.ndarray) -> np.ndarray:
         u = self.controls(y)
         (F,) = self.c.ode(y, u, self.p)
-        e = y[:12] - (self.x_ref[:, None] if y.ndim == 2 else self.x_ref)
-        F[12:] -= np.tensordot(self.Q, e, axes=1)  # eq. 36: -Q x (or -Q (x - x_tf))
+        e = y[X] - (self.x_ref[:, None] if y.ndim == 2 else self.x_ref)
+        F[LAMBDA] -= np.tensordot(self.Q, e, axes=1)  # eq. 36: -Q x (or -Q (x - x_tf))
         return F
 
     def fun_jac(self, t: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -146,13 +160,13 @@ class _System:
         # dF/du (position and angle rates) are zero; einsum over the trailing batch axis is the
         # fastest contraction for these small blocks.
         du_dy = -np.tensordot(self.Rinv, ds_dy, axes=1)
-        J[6:] += np.einsum("ijn,jkn->ikn", dF_du[6:], du_dy)
-        J[12:, :12] -= self.Q[:, :, None]
+        J[_U_ROWS] += np.einsum("ijn,jkn->ikn", dF_du[_U_ROWS], du_dy)
+        J[LAMBDA, X] -= self.Q[:, :, None]
         return J
 
     def bc(self, ya: np.ndarray, yb: np.ndarray) -> np.ndarray:
         # reading 'tpbvp_boundary_conditions': x(0) = x_0, x(tf) = x_tf, lambda free
-        return np.concatenate([ya[:12] - self.x0, yb[:12] - self.xf])
+        return np.concatenate([ya[X] - self.x0, yb[X] - self.xf])
 
     def bc_jac(self, ya: np.ndarray, yb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return self._jac_a, self._jac_b
@@ -194,10 +208,10 @@ def _graded_mesh(tf: float, rate: float, interior_nodes: int) -> np.ndarray:
 def _initial_guess(t: np.ndarray, tf: float, x0: np.ndarray, xf: np.ndarray) -> np.ndarray:
     """Smooth-step states between the rest states, co-states zero."""
     h, dh = _smoothstep(t / tf)
-    y = np.zeros((24, t.size))
-    d = (xf - x0)[:6]
-    y[:6] = x0[:6, None] + d[:, None] * h
-    y[6:12] = d[:, None] * dh / tf
+    y = np.zeros((2 * DIM, t.size))
+    d = (xf - x0)[POSES]
+    y[POSES] = x0[POSES, None] + d[:, None] * h
+    y[POSE_RATES] = d[:, None] * dh / tf
     return y
 
 
@@ -259,12 +273,12 @@ class FlipTrajectory:
     def states(self, t: TimeLike) -> np.ndarray:
         """The 12 states of eq. 5 at t [s]: shape (12,) for a scalar t, else (len(t), 12)."""
         y, scalar = self._y(t)
-        return self._out(y[:12], scalar)
+        return self._out(y[X], scalar)
 
     def costates(self, t: TimeLike) -> np.ndarray:
         """The 12 co-states lambda at t: (12,) or (len(t), 12)."""
         y, scalar = self._y(t)
-        return self._out(y[12:], scalar)
+        return self._out(y[LAMBDA], scalar)
 
     def controls(self, t: TimeLike) -> np.ndarray:
         """u* = (U1, U2, U3 [m/s^2], tau_phi, tau_theta, tau_psi [N m]) of eq. 37: (6,) or (n, 6)."""
@@ -274,24 +288,24 @@ class FlipTrajectory:
     def thrust(self, t: TimeLike) -> Union[float, np.ndarray]:
         """T_B = m R_ZYX,3(xi2)^T (U + g e3) of eq. 40 (reading 'tpbvp_thrust') [N]."""
         y, scalar = self._y(t)
-        T = _thrust(y[:12], self._sys.controls(y)[:3], self.problem.params)
+        T = _thrust(y[X], self._sys.controls(y)[U], self.problem.params)
         return float(T[0]) if scalar else T
 
     def wrench(self, t: TimeLike) -> np.ndarray:
         """(T_B [N], tau_phi, tau_theta, tau_psi [N m]), the input of eq. 6: (4,) or (n, 4)."""
         y, scalar = self._y(t)
         u = self._sys.controls(y)
-        w = np.vstack([_thrust(y[:12], u[:3], self.problem.params), u[3:]])
+        w = np.vstack([_thrust(y[X], u[U], self.problem.params), u[TAU]])
         return self._out(w, scalar)
 
     def hamiltonian(self, t: TimeLike) -> Union[float, np.ndarray]:
         """H_o = 1/2 (u^T R u + e^T Q e) + lambda^T xdot along the solution (constant in theory)."""
         y, scalar = self._y(t)
         u = self._sys.controls(y)
-        e = y[:12] - self._sys.x_ref[:, None]
-        xdot = self._sys.fun(np.zeros(y.shape[1]), y)[:12]
+        e = y[X] - self._sys.x_ref[:, None]
+        xdot = self._sys.fun(np.zeros(y.shape[1]), y)[X]
         H = 0.5 * (np.einsum("in,ij,jn->n", u, self.problem.R, u)
-                   + np.einsum("in,ij,jn->n", e, self.problem.Q, e)) + np.sum(y[12:] * xdot, axis=0)
+                   + np.einsum("in,ij,jn->n", e, self.problem.Q, e)) + np.sum(y[LAMBDA] * xdot, axis=0)
         return float(H[0]) if scalar else H
 
     def _cost(self) -> float:
@@ -302,7 +316,7 @@ class FlipTrajectory:
         wq = (0.5 * (b - a)[:, None] * weights[None, :]).ravel()
         y, _ = self._y(tq)
         u = self._sys.controls(y)
-        e = y[:12] - self._sys.x_ref[:, None]
+        e = y[X] - self._sys.x_ref[:, None]
         L = 0.5 * (np.einsum("in,ij,jn->n", u, self.problem.R, u)
                    + np.einsum("in,ij,jn->n", e, self.problem.Q, e))
         return float(np.dot(wq, L))
@@ -355,10 +369,10 @@ class FlipTrajectory:
             "problem": self.problem.to_dict(),
             "cost": self.cost,
             "final_state": xf.tolist(),
-            "final_position_error_m": float(np.linalg.norm(xf[:3] - self.problem.xf[:3])),
+            "final_position_error_m": float(np.linalg.norm(xf[POSITION] - self.problem.xf[POSITION])),
             "peak_thrust_N": float(np.max(self.thrust(self.mesh))),
             "min_thrust_N": float(np.min(self.thrust(self.mesh))),
-            "peak_torque_Nm": np.max(np.abs(self.controls(self.mesh)[:, 3:]), axis=0).tolist(),
+            "peak_torque_Nm": np.max(np.abs(self.controls(self.mesh)[:, TAU]), axis=0).tolist(),
             "solver": self.stats.to_dict(),
         }
 
@@ -370,7 +384,7 @@ class FlipTrajectory:
 
 def _thrust(x: np.ndarray, U: np.ndarray, params: _core.QuadrotorParams) -> np.ndarray:
     """Eq. 40 (last row of eq. 39): T_B = m R3(xi2)^T (U + g e3), vectorized over columns [N]."""
-    phi, theta, psi = x[3], x[4], x[5]
+    phi, theta, psi = x[EULER]
     r3 = np.array([np.sin(phi) * np.sin(psi) + np.cos(phi) * np.sin(theta) * np.cos(psi),
                    -np.sin(phi) * np.cos(psi) + np.cos(phi) * np.sin(theta) * np.sin(psi),
                    np.cos(theta) * np.cos(phi)])
@@ -510,7 +524,7 @@ def _continue_attitude(problem: FlipProblem, compiled: CompiledSystem, mesh: np.
 
     def target(s: float) -> np.ndarray:
         x = xf.copy()
-        x[3:6] = x0[3:6] + s * (xf[3:6] - x0[3:6])
+        x[EULER] = x0[EULER] + s * (xf[EULER] - x0[EULER])
         return x
 
     loose = [schedule[0]]
@@ -569,7 +583,7 @@ def _failure_message(problem: FlipProblem, sol: Any, stats: SolverStats, continu
     if not continuation:
         msg += "; continuation was off (continuation=True may help)"
     y = np.asarray(sol.y)
-    if np.all(np.isfinite(y[4])) and np.min(np.abs(np.cos(y[4]))) < 1e-2:
+    if np.all(np.isfinite(y[_THETA])) and np.min(np.abs(np.cos(y[_THETA]))) < 1e-2:
         msg += ("; the iterate came close to theta = pi/2 where J(xi2) of eq. 4 is singular "
                 "(the Euler singularity of eq. 6)")
     return msg
