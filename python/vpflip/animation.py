@@ -374,7 +374,7 @@ def _palette_image(first: "PILImage.Image", cmap: Any) -> "PILImage.Image":
     rotor colour of every frame has a close entry)."""
     from PIL import Image
 
-    strip = (np.asarray(cmap(np.linspace(0, 1, 64)))[:, :3] * 255).round().astype(np.uint8)
+    strip = (np.asarray(cmap(np.linspace(0, 1, 64)))[:, :3] * 255).round().astype(np.uint8)  # noqa: state-slice (RGB of RGBA)
     strip = np.repeat(strip[None], 40, axis=0).repeat(8, axis=1)     # (40, 512, 3)
     w, h = first.size
     sw = strip.shape[1]

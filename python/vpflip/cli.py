@@ -154,10 +154,11 @@ def _add_trajectory(sub: Any) -> None:
 
 def _run_trajectory(args: argparse.Namespace) -> int:
     from vpflip._io import atomic_write_text
+    from vpflip.state import EULER, POSITION
     from vpflip.tpbvp import FlipProblem, solve_flip_trajectory
 
     def pose(v: list[float]) -> tuple[list[float], list[float]]:
-        return v[:3], (v[3:6] if len(v) == 6 else [0.0, 0.0, 0.0])
+        return v[POSITION], (v[EULER] if len(v) == 6 else [0.0, 0.0, 0.0])
 
     sp, se = pose(args.start)
     ep, ee = pose(args.end)

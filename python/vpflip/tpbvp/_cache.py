@@ -188,7 +188,7 @@ def load_compiled_system(*, cache_dir: Union[str, Path, None] = None,
 
             t0 = time.perf_counter()
             body = _symbolic.generate_source(key)
-            loaded = _compile(body, key, f"<vpflip tpbvp {key[:12]}>")
+            loaded = _compile(body, key, f"<vpflip tpbvp {key[:12]}>")  # noqa: state-slice (a hex digest)
             elapsed = time.perf_counter() - t0
             written: Optional[Path] = path
             try:

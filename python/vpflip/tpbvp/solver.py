@@ -332,10 +332,10 @@ class FlipTrajectory:
         cols: dict[str, np.ndarray] = {"t": t}
         for i, name in enumerate(_core.STATE_NAMES):
             cols[name] = x[:, i]
-        for i, name in enumerate(CONTROL_NAMES[:3]):
+        for i, name in enumerate(CONTROL_NAMES[U]):
             cols[name] = u[:, i]
         cols["T"] = np.asarray(self.thrust(t))
-        for i, name in enumerate(CONTROL_NAMES[3:]):
+        for i, name in enumerate(CONTROL_NAMES[TAU]):
             cols[name] = u[:, 3 + i]
         for i, name in enumerate(_core.STATE_NAMES):
             cols[f"lambda_{name}"] = lam[:, i]

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <vpflip/errors.hpp>
+#include <vpflip/control/sddre_sweep.hpp>
 #include <vpflip/sim.hpp>
 
 #include <string>
@@ -89,4 +90,34 @@ TEST(RunRegulation, BadConfigurationIsRefusedBeforeAnythingRuns) {
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("control_period"), std::string::npos) << e.what();
   }
+}
+
+namespace {
+
+/// Counts the calls around every control step.
+struct CountingObserver final : sim::StepObserver {
+  void before_step(int k) noexcept override { before += (k == before); }
+  void after_step(int k) noexcept override { after += (k == after); }
+  int before = 0, after = 0;
+};
+
+}  // namespace
+
+TEST(RunTracking, AnObserverSeesEveryStepOfATrackingRunAndTheLogKeepsTheReference) {
+  const auto params = QuadrotorParams::paper();
+  Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(11, 0.0, 1.0);
+  Eigen::MatrixXd states = Eigen::MatrixXd::Zero(11, kStateDim);  // hover at the origin
+  const ReferenceTrajectory reference(t, states);
+  const auto tracker = control::sweep_sddre_tracker(params, reference);
+  sim::SimConfig cfg;
+  cfg.plant = sim::PlantModel::kEuler;
+  cfg.t_final = 1.0;
+  CountingObserver observer;
+  const auto r = sim::run_tracking(params, tracker, AllocatorOptions{}, cfg, &observer);
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_EQ(observer.before, cfg.steps() + 1);  // in order, once each
+  EXPECT_EQ(observer.after, cfg.steps() + 1);
+  ASSERT_TRUE(r.log.has("reference"));
+  EXPECT_EQ(r.log.get("reference").cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_NEAR(r.metrics.tracking_error_max, 0.0, 1e-9);
 }
