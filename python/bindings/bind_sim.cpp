@@ -64,6 +64,11 @@ py::dict metrics_to_dict(const sim::RunMetrics& m) {
   d["tracking_error_final_m"] = nan_to_none(m.tracking_error_final);
   d["tracking_error_max_m"] = nan_to_none(m.tracking_error_max);
   d["steps"] = m.steps;
+  d["min_altitude_m"] = nan_to_none(m.min_altitude);
+  d["peak_blade_rate_rad_s"] = m.peak_blade_rate;
+  d["flip_angle_rad"] = m.flip_angle;
+  d["flip_angle_max_rad"] = m.flip_angle_max;
+  d["final_attitude_error_rad"] = nan_to_none(m.final_attitude_error);
   return d;
 }
 
@@ -107,6 +112,11 @@ void bind_sim(py::module_& m) {
       .value("GEOMETRIC", sim::RegulationController::kGeometric)
       .value("GPGV", sim::RegulationController::kGpgv);
 
+  py::enum_<sim::CtPrevSource>(m, "CtPrevSource", "Reading 'actuator.ct_prev': the allocator's previous C_T.")
+      .value("COMMANDED", sim::CtPrevSource::kCommanded)
+      .value("ACTUAL", sim::CtPrevSource::kActual);
+  bind_fields<sim::SensingConfig>(m, "SensingConfig", "Sensing noise and computation delay (sim/sensing.hpp).")
+      .def("validate", &sim::SensingConfig::validate);
   bind_fields<sim::SimConfig>(m, "SimConfig", "Closed-loop simulation settings (sim/config.hpp).")
       .def("validate", &sim::SimConfig::validate)
       .def_property_readonly("steps", &sim::SimConfig::steps, "control steps N [-]");

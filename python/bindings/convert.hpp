@@ -79,6 +79,7 @@ void bind_allocation(py::module_& m);
 void bind_riccati(py::module_& m);
 void bind_dre(py::module_& m);
 void bind_control(py::module_& m);
+void bind_plant(py::module_& m);
 void bind_sim(py::module_& m);
 void bind_support(py::module_& m);
 

@@ -115,6 +115,7 @@ PYBIND11_MODULE(_core, m) {
   vpflip::bindings::bind_riccati(m);
   vpflip::bindings::bind_dre(m);
   vpflip::bindings::bind_control(m);
+  vpflip::bindings::bind_plant(m);
   vpflip::bindings::bind_sim(m);
   vpflip::bindings::bind_support(m);  // after bind_sim: uses RegulationController
 }

@@ -13,11 +13,11 @@ from typing import Any, Callable
 class Key:
     """One scenario key: its type, default, allowed values and meaning (with unit)."""
 
-    kind: str  # "float", "int", "bool", "str", "vector", "angle"
+    kind: str  # "float", "int", "bool", "str", "vector", "angle", "rows" (a list of vectors)
     default: Any
     doc: str
     choices: tuple[str, ...] | None = None
-    length: int | None = None  # for vectors
+    length: int | None = None  # for vectors (and each row of "rows")
     check: Callable[[Any], bool] | None = None
     allowed: str = ""  # human description of `check`
     #: The core field(s) the key sets, as "object.field.path" with object one of params,
@@ -154,6 +154,81 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "attitude_input_matrix": Key("str", "current_state",
                                      "reading 'sddre_attitude_input_matrix': B_o at the current or the reference state in eq. 44",
                                      choices=("current_state", "reference"), core='tracker.attitude_input_matrix'),
+    },
+    "actuator": {
+        "time_constant": Key("float", 0.0, "blade-servo lag, a first-order time constant per rotor [s]; "
+                             "0: the blades are where they are commanded", check=_nonneg, allowed=">= 0",
+                             core="sim.effects.actuator.time_constant"),
+        "rate_limit": Key("float", 0.0, "blade-servo rate limit [rad/s]; 0: none (needs time_constant > 0)",
+                          check=_nonneg, allowed=">= 0", core="sim.effects.actuator.rate_limit"),
+        "alpha_min": Key("angle", None, "mechanical range of the blades, lower [rad]; default: vehicle.alpha_min"),
+        "alpha_max": Key("angle", None, "mechanical range of the blades, upper [rad]; default: vehicle.alpha_max"),
+        "ct_prev": Key("str", "commanded", "reading 'actuator.ct_prev': the allocator's previous C_T from the "
+                       "commanded (saturated) blades, as the paper simulates, or from the actual ones the servos report",
+                       choices=("commanded", "actual"), core="sim.ct_prev"),
+    },
+    "mismatch": {
+        "mass": Key("float", 1.0, "the plant's mass is this times vehicle.mass (the controller keeps the "
+                    "nominal model) [-]", check=_pos, allowed="> 0", core="sim.effects.mismatch.mass"),
+        "inertia": Key("vector", [1.0, 1.0, 1.0], "factors on (Ixx, Iyy, Izz) [-]", length=3, check=_all_pos,
+                       allowed="all > 0", core="sim.effects.mismatch.inertia"),
+        "arm_length": Key("float", 1.0, "factor on the arm length [-]", check=_pos, allowed="> 0",
+                          core="sim.effects.mismatch.arm_length"),
+        "rotor_radius": Key("float", 1.0, "factor on the rotor radius (K of eq. 8, sigma, the yaw law) [-]",
+                            check=_pos, allowed="> 0", core="sim.effects.mismatch.rotor_radius"),
+        "lift_slope": Key("float", 1.0, "factor on the lift-curve slope C_l_alpha (eq. 21) [-]", check=_pos,
+                          allowed="> 0", core="sim.effects.mismatch.lift_slope"),
+        "chord": Key("float", 1.0, "factor on the blade chord (eq. 21) [-]", check=_pos, allowed="> 0",
+                     core="sim.effects.mismatch.chord"),
+        "drag": Key("vector", [1.0, 1.0, 1.0], "factors on (Dx, Dy, Dz) [-]", length=3, check=_all_nonneg,
+                    allowed="all >= 0", core="sim.effects.mismatch.drag"),
+    },
+    "wind": {
+        "mean": Key("vector", [0.0, 0.0, 0.0], "constant wind, inertial [m/s]", length=3, core="sim.effects.wind.mean"),
+        "gusts": Key("rows", [], "gust steps, each [t_start [s], duration [s], vx, vy, vz [m/s]] (at most 4)",
+                     length=5, check=lambda v: len(v) <= 4 and all(r[0] >= 0 and r[1] >= 0 for r in v),
+                     allowed="at most 4 rows, t_start and duration >= 0"),
+        "turbulence": Key("str", "none", "Dryden turbulence: MIL-F-8785C low altitude, light / moderate / severe "
+                          "(W20 = 15 / 30 / 45 knots), or custom (turbulence_sigma, turbulence_length)",
+                          choices=("none", "light", "moderate", "severe", "custom")),
+        "turbulence_altitude": Key("float", 10.0, "altitude of the MIL-F-8785C low-altitude scale lengths and "
+                                   "intensities [m]", check=lambda v: 0 < v <= 304.8, allowed="in (0, 304.8]"),
+        "turbulence_sigma": Key("vector", [0.0, 0.0, 0.0], "custom intensities (sigma_u, sigma_v, sigma_w) [m/s]",
+                                length=3, check=_all_nonneg, allowed="all >= 0"),
+        "turbulence_length": Key("vector", [200.0, 200.0, 50.0], "custom scale lengths (L_u, L_v, L_w) [m]",
+                                 length=3, check=_all_pos, allowed="all > 0"),
+        "airspeed": Key("float", 0.0, "V of Taylor's hypothesis [m/s]; 0: the mean wind's speed", check=_nonneg,
+                        allowed=">= 0", core="sim.effects.wind.turbulence.airspeed"),
+        "seed": Key("int", 1, "seed of the turbulence", check=_nonneg, allowed=">= 0", core="sim.effects.wind.seed"),
+    },
+    "sensing": {
+        "position_sigma": Key("float", 0.0, "Gaussian noise on the position, per axis [m]", check=_nonneg,
+                              allowed=">= 0", core="sim.sensing.position_sigma"),
+        "velocity_sigma": Key("float", 0.0, "Gaussian noise on the velocity, per axis [m/s]", check=_nonneg,
+                              allowed=">= 0", core="sim.sensing.velocity_sigma"),
+        "attitude_sigma": Key("float", 0.0, "attitude noise: R exp(hat(n)), n ~ N(0, sigma^2 I) [rad]",
+                              check=_nonneg, allowed=">= 0", core="sim.sensing.attitude_sigma"),
+        "rate_sigma": Key("float", 0.0, "Gaussian noise on the rates, per axis [rad/s]", check=_nonneg,
+                          allowed=">= 0", core="sim.sensing.rate_sigma"),
+        "delay_steps": Key("int", 0, "computation delay between a measurement and its command [control periods]",
+                           check=lambda v: 0 <= v <= 64, allowed="in [0, 64]", core="sim.sensing.delay_steps"),
+        "seed": Key("int", 1, "seed of the noise", check=_nonneg, allowed=">= 0", core="sim.sensing.seed"),
+    },
+    "faults": {
+        "rotor": Key("int", 0, "the faulty rotor, 1..4; 0: no fault", check=lambda v: 0 <= v <= 4,
+                     allowed="0 (none) or 1..4"),
+        "t_start": Key("float", 0.0, "the fault from this time on [s]", check=_nonneg, allowed=">= 0"),
+        "thrust_loss": Key("float", 0.0, "fraction of the rotor's thrust lost [-]", check=lambda v: 0 <= v <= 1,
+                           allowed="in [0, 1]"),
+        "stuck": Key("bool", False, "the rotor's blade sticks at stuck_alpha"),
+        "stuck_alpha": Key("angle", 0.0, "the stuck blade's angle [rad]"),
+    },
+    "verdict": {
+        "attitude_tolerance": Key("float", 0.1, "flip_completed: the body turned the commanded angle about the flip "
+                                  "axis, and ends within this of the desired attitude [rad]", check=_pos, allowed="> 0"),
+        "position_tolerance": Key("float", 0.1, "settled: the final position error is under this [m]", check=_pos,
+                                  allowed="> 0"),
+        "min_altitude": Key("float", -1.0, "the vehicle may not go below this z [m] (the ground, or a floor)"),
     },
     "readings": {
         "q_t": Key("str", "drop_stray_2",

@@ -71,6 +71,8 @@ def _coerce(path: str, spec: Key, v: Any) -> Any:
         if not math.isfinite(out):
             raise bad("must be finite")
     elif spec.kind == "angle":
+        if v is None and spec.default is None:
+            return None
         out = _parse_angle(v)
         if out is None or not math.isfinite(out):
             raise bad("must be an angle in radians (a number, or a string like 'pi/6')")
@@ -104,6 +106,15 @@ def _coerce(path: str, spec: Key, v: Any) -> Any:
         if spec.length is not None and len(vals) != spec.length:
             raise bad(f"must have {spec.length} entries, got {len(vals)}")
         out = vals
+    elif spec.kind == "rows":
+        if not isinstance(v, (list, tuple)) or not all(isinstance(r, (list, tuple)) for r in v):
+            raise bad(f"must be a list of lists of {spec.length} numbers")
+        out = []
+        for r in v:
+            vals = [_parse_angle(x) for x in r]
+            if any(a is None or not math.isfinite(a) for a in vals) or len(vals) != spec.length:
+                raise bad(f"each row must be {spec.length} finite numbers, got {r!r}")
+            out.append(vals)
     else:  # pragma: no cover
         raise AssertionError(spec.kind)
     if spec.check is not None and not spec.check(out):

@@ -4,6 +4,7 @@
 #include <vpflip/so3.hpp>
 
 #include <cmath>
+#include <string>
 
 namespace vpflip::sim {
 
@@ -28,6 +29,15 @@ void SimConfig::validate() const {
   require_finite("x0", x0);
   so3::require_rotation("R0", R0, kInitialRotationTolerance);
   require_positive("divergence_limit", divergence_limit);
+  effects.validate();
+  sensing.validate();
+  require_finite("maneuver_axis", maneuver_axis);
+  if (!(maneuver_axis.norm() > 0.0)) throw InvalidArgument("maneuver_axis must not be zero");
+  if (sensing.delay_steps > steps()) {
+    throw InvalidArgument("sensing.delay_steps = " + std::to_string(sensing.delay_steps) +
+                          " control periods is longer than the run (" + std::to_string(steps()) +
+                          " periods)");
+  }
 }
 
 int SimConfig::steps() const { return static_cast<int>(std::lround(t_final / period())); }

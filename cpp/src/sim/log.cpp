@@ -28,13 +28,13 @@ int put(double* dst, const T& v) {
 
 }  // namespace
 
-SimLog::SimLog(int capacity, bool has_reference) : capacity_(capacity) {
+SimLog::SimLog(int capacity, FieldMask mask) : capacity_(capacity) {
   if (capacity < 0) throw InvalidArgument("SimLog: capacity must be >= 0, got " + std::to_string(capacity));
   StepRecord probe;
   int index = 0;
   std::size_t size = 0;
   StepRecord::for_each_field(probe, [&](const FieldInfo& info, const auto&) {
-    const bool kept = info.presence == FieldPresence::kAlways || has_reference;
+    const bool kept = mask.keeps(info.presence);
     slot_.at(static_cast<std::size_t>(index)) = kept ? static_cast<int>(fields_.size()) : -1;
     if (kept) {
       fields_.push_back(info);

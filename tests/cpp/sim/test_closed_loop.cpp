@@ -106,7 +106,7 @@ TEST(ClosedLoop, FliesAControllerDefinedOutsideTheLibrary) {
   cfg.x0(kZ) = 0.8;
   cfg.x0(kPhi) = 0.2;
   cfg.R0 = so3::from_euler_zyx(0.2, 0.0, 0.0);
-  sim::Recorder recorder(cfg, Vec3(0.0, 0.0, 1.0), false);
+  sim::Recorder recorder(cfg, Vec3(0.0, 0.0, 1.0), sim::FieldMask{});
   const sim::RunStatus status = sim::run_closed_loop(plant, controller, allocator, cfg, recorder);
   ASSERT_TRUE(status.ok) << status.message;
   EXPECT_EQ(controller.calls, cfg.steps() + 1);

@@ -49,7 +49,7 @@ TEST(StepRecordFields, EveryFieldIsListedOnceWithItsCsvColumns) {
 }
 
 TEST(SimLog, AppendWritesEveryFieldRowByRowWithoutAllocating) {
-  SimLog log(3, true);
+  SimLog log(3, sim::FieldMask{true, true, true});
   const StepRecord a = record(1.0), b = record(2.0);
   vpflip::support::HeapCounter heap;
   log.append(a);
@@ -70,16 +70,16 @@ TEST(SimLog, AppendWritesEveryFieldRowByRowWithoutAllocating) {
 }
 
 TEST(SimLog, ALogWithoutAReferenceLeavesThatFieldOut) {
-  SimLog log(2, false);
+  SimLog log(2, sim::FieldMask{});
   EXPECT_FALSE(log.has("reference"));
   EXPECT_TRUE(log.has("x"));
   log.append(record(0.0));  // the record's reference is simply not stored
   EXPECT_THROW(log.get("reference"), InvalidArgument);
-  EXPECT_EQ(static_cast<int>(log.fields().size()), StepRecord::kFieldCount - 1);
+  EXPECT_EQ(static_cast<int>(log.fields().size()), StepRecord::kFieldCount - 7);  // reference, plant outputs, sensed
 }
 
 TEST(SimLog, ACopyHoldsTheRowsWritten) {
-  SimLog log(4, false);
+  SimLog log(4, sim::FieldMask{});
   log.append(record(1.0));
   const SimLog copy = log;
   log.append(record(2.0));

@@ -10,7 +10,7 @@
 using namespace vpflip;
 
 TEST(MetricsAccumulator, TheLastPlusToMinusCrossingOfTheMeanBladeAngleIsInterpolated) {
-  sim::MetricsAccumulator acc(Vec3::Zero(), false);
+  sim::MetricsAccumulator acc(Vec3::Zero(), sim::FieldMask{});
   const double mean_alpha[] = {0.3, 0.1, -0.1, 0.2, 0.05, -0.15, -0.2};
   for (int k = 0; k < 7; ++k) {
     sim::StepRecord r;
@@ -20,7 +20,7 @@ TEST(MetricsAccumulator, TheLastPlusToMinusCrossingOfTheMeanBladeAngleIsInterpol
   }
   // the last crossing is between t = 2.0 (0.05) and t = 2.5 (-0.15): 2.0 + 0.5 * 0.05 / 0.2
   EXPECT_NEAR(acc.result().blade_sign_change_time, 2.125, 1e-15);
-  sim::MetricsAccumulator never(Vec3::Zero(), false);
+  sim::MetricsAccumulator never(Vec3::Zero(), sim::FieldMask{});
   never.add(sim::StepRecord{});
   EXPECT_TRUE(std::isnan(never.result().blade_sign_change_time));
 }

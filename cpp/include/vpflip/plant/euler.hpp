@@ -11,6 +11,7 @@ namespace vpflip::plant {
 class Euler {
  public:
   static constexpr int kDim = kStateDim;
+  static constexpr int kVelocitySlot = vpflip::kVelocity;  ///< xi1dot in y
   static constexpr bool kIntegratesAttitude = false;
   using State = PlantState<kDim>;
   using Derivative = PlantDerivative<kDim>;

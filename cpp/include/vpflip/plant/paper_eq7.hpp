@@ -11,6 +11,7 @@ namespace vpflip::plant {
 class PaperEq7 {
  public:
   static constexpr int kDim = kStateDim;
+  static constexpr int kVelocitySlot = vpflip::kVelocity;  ///< xi1dot in y
   static constexpr bool kIntegratesAttitude = true;
   using State = PlantState<kDim>;
   using Derivative = PlantDerivative<kDim>;

@@ -5,6 +5,7 @@
 /// A plant is an immutable type with
 ///
 ///     static constexpr int kDim;                  // entries of the Euclidean part y
+///     static constexpr int kVelocitySlot;         // where y holds the inertial velocity
 ///     static constexpr bool kIntegratesAttitude;  // R is integrated with Rdot = R hat(omega)
 ///     using State = plant::PlantState<kDim>;
 ///     using Derivative = plant::PlantDerivative<kDim>;
@@ -18,7 +19,9 @@
 /// s.R and sets Derivative::omega to zero; measure() gives the controller its R. measure() may
 /// read the previous measurement in `m` (e.g. to keep Euler angles continuous). derivative()
 /// and measure() allocate nothing and may throw (the driver reports the step and the reason).
-/// See docs/architecture.md for how to add a plant.
+/// A plant may also have outputs(t, state, command, PlantOutputs&) (plant/effects.hpp): what acts
+/// on the vehicle (actual blades, wind); the log then keeps them. See docs/architecture.md for
+/// how to add a plant.
 
 #include <vpflip/control/controller.hpp>
 #include <vpflip/types.hpp>

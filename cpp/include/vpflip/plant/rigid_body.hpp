@@ -13,6 +13,7 @@ class RigidBody {
   /// Slots of y.
   enum Slot : int { kPosition = 0, kVelocity = 3, kOmega = 6 };
   static constexpr int kDim = 9;
+  static constexpr int kVelocitySlot = kVelocity;  ///< v in y
   static constexpr bool kIntegratesAttitude = true;
   using State = PlantState<kDim>;
   using Derivative = PlantDerivative<kDim>;

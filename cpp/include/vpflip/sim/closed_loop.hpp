@@ -3,7 +3,7 @@
 /// The one closed-loop driver: any plant (plant/plant.hpp) with any controller
 /// (control/controller.hpp), once per control period
 ///
-///     measure -> control -> allocate -> record -> integrate (dt steps, zero-order hold),
+///     measure -> sense -> control -> allocate -> record -> integrate (dt steps, zero-order hold),
 ///
 /// with the allocator's previous C_T from the last allocation (reading "ct_prev": rebuilt from
 /// the saturated blades; the first step starts from hover). Everything is built before the
@@ -15,9 +15,11 @@
 #include <vpflip/plant/plant.hpp>
 #include <vpflip/sim/config.hpp>
 #include <vpflip/sim/integrator.hpp>
+#include <vpflip/sim/sensing.hpp>
 #include <vpflip/sim/step_record.hpp>
 #include <vpflip/so3.hpp>
 
+#include <array>
 #include <chrono>
 #include <exception>
 #include <sstream>
@@ -52,9 +54,29 @@ template <class C>
 struct has_reference<C, std::void_t<decltype(C::kHasReference)>>
     : std::bool_constant<C::kHasReference> {};
 
+/// Whether a plant reports what acts on it (has outputs(t, state, command, PlantOutputs&)).
+template <class P, class = void>
+struct has_outputs : std::false_type {};
+template <class P>
+struct has_outputs<P, std::void_t<decltype(std::declval<const P&>().outputs(
+                          0.0, std::declval<const typename P::State&>(),
+                          std::declval<const plant::ActuatorCommand&>(),
+                          std::declval<plant::PlantOutputs&>()))>> : std::true_type {};
+
+/// The optional log fields of flying Controller on Plant with cfg.
+template <class Plant, class Controller>
+FieldMask field_mask(const SimConfig& cfg) {
+  return FieldMask{has_reference<Controller>::value, has_outputs<Plant>::value, cfg.sensing.any()};
+}
+
 /// Flies `controller` on `plant` from cfg's initial state for cfg.steps() control periods,
-/// calling sink.record(const StepRecord&) once per control step (rows 0..N). Throws nothing
-/// for a failing run (RunStatus says where and why); cfg must be validated.
+/// calling sink.record(const StepRecord&) once per control step (rows 0..N). Every period:
+/// the plant's state (the truth) is measured, sensed (cfg.sensing: noise), controlled and
+/// allocated; the command reaches the plant cfg.sensing.delay_steps periods later (the hover
+/// command before that) and is held over the period's cfg.substeps() RK4 steps. The allocator
+/// starts each step from the last step's C_T (reading "ct_prev": the commanded blades, or the
+/// actual ones a plant with outputs reports). Throws nothing for a failing run (RunStatus says
+/// where and why); cfg must be validated.
 template <class Plant, class Controller, class Sink>
 RunStatus run_closed_loop(const Plant& plant, Controller& controller,
                           const VariablePitchAllocator& allocator, const SimConfig& cfg, Sink& sink,
@@ -63,11 +85,19 @@ RunStatus run_closed_loop(const Plant& plant, Controller& controller,
   const int substeps = cfg.substeps();
   const double period = cfg.period();
   const double h = cfg.dt;
+  const int delay = cfg.sensing.delay_steps;
   RunStatus status;
   typename Plant::State s = plant.initial_state(cfg.x0, cfg.R0);
   StepRecord rec;
   rec.state.x = cfg.x0;  // the previous measurement of the first measure() (continuous angles)
-  plant::ActuatorCommand command;
+  Sensor sensor(cfg.sensing);
+  // Commands in flight (the computation delay): a ring of delay + 1 slots, filled with hover.
+  std::array<plant::ActuatorCommand, SensingConfig::kMaxDelaySteps + 1> pending;
+  plant::ActuatorCommand hover;
+  hover.ct = allocator.hover_ct();
+  hover.alpha = allocator.alpha_from_ct(hover.ct);
+  hover.wrench = allocator.wrench_from_ct(hover.ct);
+  pending.fill(hover);
   RotorVec ct_prev = allocator.hover_ct();  // the first step starts from hover (reading "ct_prev")
 
   const auto t_start = std::chrono::steady_clock::now();
@@ -76,14 +106,22 @@ RunStatus run_closed_loop(const Plant& plant, Controller& controller,
     plant.measure(s, rec.state);
     for (k = 0; k <= n; ++k) {
       const double t = k * period;
+      sensor.sense(rec.state, rec.sensed);
       if (observer != nullptr) observer->before_step(k);
-      controller.update(t, rec.state, rec.control);
+      controller.update(t, rec.sensed, rec.control);
       allocator.allocate(rec.control.wrench, ct_prev, rec.allocation);
       if (observer != nullptr) observer->after_step(k);
+      // This step's command flies `delay` periods from now; the one flying now was computed
+      // `delay` periods ago (the hover command before the first one arrives).
+      const auto slots = static_cast<std::size_t>(delay + 1);
+      pending[(static_cast<std::size_t>(k) + static_cast<std::size_t>(delay)) % slots] =
+          plant::ActuatorCommand{rec.allocation.applied, rec.allocation.alpha, rec.allocation.ct};
+      const plant::ActuatorCommand& command = pending[static_cast<std::size_t>(k) % slots];
+      if constexpr (has_outputs<Plant>::value) plant.outputs(t, s, command, rec.plant);
       ct_prev = rec.allocation.ct;  // the C_T rebuilt from the saturated blades (reading "ct_prev")
-      command.wrench = rec.allocation.applied;
-      command.alpha = rec.allocation.alpha;
-      command.ct = rec.allocation.ct;
+      if constexpr (has_outputs<Plant>::value) {
+        if (cfg.ct_prev == CtPrevSource::kActual) ct_prev = allocator.ct_from_alpha(rec.plant.alpha);
+      }
 
       rec.t = t;
       rec.det_R = rec.state.R.determinant();

@@ -3,6 +3,8 @@
 /// Settings of a closed-loop run: the plant, the integration step, the control period, the
 /// initial state and what is kept (the whole log, or the metrics only).
 
+#include <vpflip/plant/effects.hpp>
+#include <vpflip/sim/sensing.hpp>
 #include <vpflip/types.hpp>
 
 namespace vpflip::sim {
@@ -23,6 +25,13 @@ enum class AttitudeIntegrator {
 /// Which regulation controller flies.
 enum class RegulationController { kGeometric, kGpgv };
 
+/// Reading "actuator.ct_prev": the previous C_T the allocator starts from (eq. 20 at step i
+/// uses Lambda(C_T(i - 1))).
+enum class CtPrevSource {
+  kCommanded,  ///< rebuilt from the commanded, saturated blades (the paper's simulation). Default.
+  kActual,     ///< from the actual blade angles the servos report (blade-servo runs)
+};
+
 struct SimConfig {
   double dt = 1e-3;              ///< plant integration step (RK4) [s]
   /// Control period [s]: the controller runs and the log gets a row every control period, the
@@ -38,6 +47,15 @@ struct SimConfig {
   /// true: keep every step in SimResult::log. false: metrics only (SimResult::metrics is
   /// computed either way; the log stays empty), for campaigns of many runs.
   bool record_log = true;
+  /// The vehicle as it flies (plant/effects.hpp): servos, faults, wind, model mismatch. With
+  /// any of them the plant is plant::Vehicle around the plant above.
+  plant::EffectsConfig effects;
+  /// Sensing noise and computation delay (sim/sensing.hpp).
+  SensingConfig sensing;
+  CtPrevSource ct_prev = CtPrevSource::kCommanded;  ///< reading "actuator.ct_prev"
+  /// The axis (inertial, at the start) about which the metrics measure the angle the body turned
+  /// (RunMetrics::flip_angle): the flip's axis [-], normalized.
+  Vec3 maneuver_axis = Vec3::UnitX();
 
   /// Throws InvalidArgument naming the offending value (dt <= 0, t_final < dt, a control period
   /// that is not a whole multiple of dt, non-finite x0, R0 not a rotation).
@@ -61,6 +79,10 @@ struct SimConfig {
     f("R0", &SimConfig::R0, "initial attitude (SO(3) plants)");
     f("divergence_limit", &SimConfig::divergence_limit, "a state entry beyond this is a diverged run [SI]");
     f("record_log", &SimConfig::record_log, "keep every step (false: metrics only)");
+    f("effects", &SimConfig::effects, "servos, faults, wind and model mismatch of the plant");
+    f("sensing", &SimConfig::sensing, "sensing noise and computation delay");
+    f("ct_prev", &SimConfig::ct_prev, "reading 'actuator.ct_prev': commanded or actual blades");
+    f("maneuver_axis", &SimConfig::maneuver_axis, "axis the metrics measure the angle turned about");
   }
 };
 

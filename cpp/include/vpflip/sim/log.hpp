@@ -28,9 +28,8 @@ class SimLog {
   SimLog& operator=(const SimLog& other);
   SimLog(SimLog&&) noexcept = default;
   SimLog& operator=(SimLog&&) noexcept = default;
-  /// Room for `capacity` rows of every field; with has_reference false the kTracking fields
-  /// (the reference) are left out.
-  SimLog(int capacity, bool has_reference);
+  /// Room for `capacity` rows of every field the mask keeps.
+  SimLog(int capacity, FieldMask mask);
 
   /// Writes the next row from `rec` (no allocation). Throws std::length_error when full.
   void append(const StepRecord& rec);

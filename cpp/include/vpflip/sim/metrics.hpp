@@ -31,6 +31,17 @@ struct RunMetrics {
   double blade_sign_change_time = kNaN;
   int riccati_failed_steps = 0;           ///< "riccati_failed_steps": steps with care_status != ok
   double final_psi = kNaN;                ///< "final_psi": Psi(R, R_d) at t_N [-]
+  double min_altitude = kNaN;             ///< "min_altitude_m": the lowest z [m]
+  /// "peak_blade_rate_rad_s": the fastest blade [rad/s]: the servos' rate with a plant that has
+  /// them, else the commanded angles' change per control period.
+  double peak_blade_rate = 0.0;
+  /// "flip_angle_rad": the angle the body has turned about SimConfig::maneuver_axis since t_0 at
+  /// t_N, counted continuously (a double flip is 4 pi) [rad]; "flip_angle_max_rad" its largest
+  /// magnitude along the run.
+  double flip_angle = 0.0;
+  double flip_angle_max = 0.0;
+  /// "final_attitude_error_rad": the angle of R_d^T R at t_N [rad].
+  double final_attitude_error = kNaN;
   /// Tracking runs: |xi1 - xi1_ref| at t_0, t_N and its maximum [m]; NaN otherwise.
   double tracking_error_initial = kNaN;   ///< "tracking_error_initial_m"
   double tracking_error_final = kNaN;     ///< "tracking_error_final_m"
@@ -41,21 +52,27 @@ struct RunMetrics {
 class MetricsAccumulator {
  public:
   /// @param target the position the final error is measured from [m]
-  /// @param tracking the records carry a reference (tracking errors are computed)
-  MetricsAccumulator(const Vec3& target, bool tracking);
+  /// @param mask the records' optional parts (a reference: tracking errors; plant outputs:
+  /// the actual wrench and blades are used)
+  /// @param axis the axis the turned angle is measured about (normalized here)
+  MetricsAccumulator(const Vec3& target, FieldMask mask, const Vec3& axis = Vec3::UnitX());
   void add(const StepRecord& rec);
   /// The figures of the records added so far (the last one's state for the final figures).
   RunMetrics result() const;
 
  private:
   Vec3 target_;
-  bool tracking_;
+  FieldMask mask_;
+  Vec3 axis_;
+  Mat3 R0_ = Mat3::Identity();
+  RotorVec prev_alpha_ = RotorVec::Zero();
   RunMetrics m_;
   int rows_ = 0;
   int saturated_rows_ = 0;
   double prev_t_ = 0.0;
   double prev_mean_alpha_ = 0.0;
   Mat3 last_R_ = Mat3::Identity();
+  Mat3 last_Rd_ = Mat3::Identity();
 };
 
 }  // namespace vpflip::sim

@@ -13,11 +13,12 @@ namespace vpflip::sim {
 class Recorder {
  public:
   /// @param target the position final errors are measured from [m]
-  /// @param has_reference the controller follows a reference (the log keeps it)
-  Recorder(const SimConfig& cfg, const Vec3& target, bool has_reference)
-      : log_(cfg.record_log ? SimLog(cfg.steps() + 1, has_reference) : SimLog()),
+  /// @param mask the optional fields the run has (the reference of a tracking controller, the
+  /// outputs of a plant with effects, a sensed state)
+  Recorder(const SimConfig& cfg, const Vec3& target, FieldMask mask)
+      : log_(cfg.record_log ? SimLog(cfg.steps() + 1, mask) : SimLog()),
         keep_log_(cfg.record_log),
-        metrics_(target, has_reference) {}
+        metrics_(target, mask, cfg.maneuver_axis) {}
 
   void record(const StepRecord& rec) {
     if (keep_log_) log_.append(rec);

@@ -7,6 +7,7 @@
 
 #include <vpflip/allocation.hpp>
 #include <vpflip/control/controller.hpp>
+#include <vpflip/plant/effects.hpp>
 #include <vpflip/types.hpp>
 
 #include <cstdint>
@@ -20,6 +21,19 @@ enum class FieldType : std::uint8_t { kReal, kInt, kBool };
 enum class FieldPresence : std::uint8_t {
   kAlways,
   kTracking,  ///< only when the controller follows a reference (kHasReference)
+  kPlant,     ///< only when the plant reports what acts on it (outputs(): effects on)
+  kSensing,   ///< only when the controller sees a sensed (noisy or delayed) state
+};
+
+/// The optional fields a log keeps.
+struct FieldMask {
+  bool reference = false;
+  bool plant = false;
+  bool sensing = false;
+  bool keeps(FieldPresence p) const {
+    return p == FieldPresence::kAlways || (p == FieldPresence::kTracking && reference) ||
+           (p == FieldPresence::kPlant && plant) || (p == FieldPresence::kSensing && sensing);
+  }
 };
 
 /// One logged field: its name, size and meaning, and its columns of trajectory.csv.
@@ -37,14 +51,16 @@ struct FieldInfo {
 /// One control step of a closed-loop run.
 struct StepRecord {
   double t = 0.0;                     ///< [s]
-  control::Measurement state;         ///< the plant's state (eq. 5 states, R, omega) at t
+  control::Measurement state;         ///< the plant's state (eq. 5 states, R, omega) at t: the truth
+  control::Measurement sensed;        ///< what the controller saw (the truth with sensing noise)
   control::ControlOutput control;     ///< what the controller commanded from it
   AllocationResult allocation;        ///< blades, saturation and the applied wrench
+  plant::PlantOutputs plant;          ///< what acts on the vehicle (plants with effects)
   double det_R = 1.0;                 ///< det R of the plant's attitude [-]
   double orthogonality = 0.0;         ///< ||R^T R - I||_F [-]
 
   /// The number of fields (the length of the list below).
-  static constexpr int kFieldCount = 21;
+  static constexpr int kFieldCount = 27;
 
   /// Calls f(const FieldInfo&, value) for every logged field of `r`, in the order of
   /// trajectory.csv's columns (fields without columns last). `value` is a double, an int, a
@@ -68,6 +84,15 @@ inline constexpr const char* kDetRColumns[] = {"det_R"};
 inline constexpr const char* kCareColumns[] = {"care_status"};
 inline constexpr const char* kTColumns[] = {"t"};
 inline constexpr const char* kRefColumns[] = {"x_ref", "y_ref", "z_ref", "phi_ref", "theta_ref", "psi_ref"};
+inline constexpr const char* kAlphaActualColumns[] = {"alpha_actual1", "alpha_actual2", "alpha_actual3",
+                                                      "alpha_actual4"};
+inline constexpr const char* kWrenchActualColumns[] = {"T_actual", "tau_phi_actual", "tau_theta_actual",
+                                                       "tau_psi_actual"};
+inline constexpr const char* kWindColumns[] = {"wind_x", "wind_y", "wind_z"};
+inline constexpr const char* kAirColumns[] = {"v_air_x", "v_air_y", "v_air_z"};
+inline constexpr const char* kSensedColumns[] = {"x_meas", "y_meas", "z_meas", "phi_meas", "theta_meas",
+                                                 "psi_meas", "dx_meas", "dy_meas", "dz_meas",
+                                                 "dphi_meas", "dtheta_meas", "dpsi_meas"};
 }  // namespace detail
 
 template <typename Record, typename F>
@@ -111,6 +136,25 @@ void StepRecord::for_each_field(Record& r, F&& f) {
   f(FieldInfo{"reference", kStateDim, T::kReal, P::kTracking,
               "the reference x_ref(t) in eq. 5 order (tracking runs)", kRefColumns, 6, false},
     r.control.reference);
+  f(FieldInfo{"alpha_actual", kNumRotors, T::kReal, P::kPlant,
+              "actual blade angles (servos, stuck blades) [rad]", kAlphaActualColumns, kNumRotors, false},
+    r.plant.alpha);
+  f(FieldInfo{"wrench_actual", kWrenchDim, T::kReal, P::kPlant,
+              "the wrench of the actual blades, the plant's rotors and faults [N, N m]",
+              kWrenchActualColumns, kWrenchDim, false},
+    r.plant.wrench);
+  f(FieldInfo{"wind", 3, T::kReal, P::kPlant, "wind velocity, inertial [m/s]", kWindColumns, 3, false},
+    r.plant.wind);
+  f(FieldInfo{"air_velocity", 3, T::kReal, P::kPlant, "velocity relative to the air [m/s]",
+              kAirColumns, 3, false},
+    r.plant.air_velocity);
+  f(FieldInfo{"x_measured", kStateDim, T::kReal, P::kSensing,
+              "the 12 states the controller saw (sensing noise) [m, rad, m/s, rad/s]", kSensedColumns,
+              kStateDim, false},
+    r.sensed.x);
+  f(FieldInfo{"alpha_rate", kNumRotors, T::kReal, P::kPlant, "actual blade rates [rad/s]", nullptr, 0,
+              false},
+    r.plant.alpha_rate);
   f(FieldInfo{"alpha_unsaturated", kNumRotors, T::kReal, P::kAlways,
               "blade angles of eq. 21 before saturation [rad]", nullptr, 0, false},
     r.allocation.alpha_unsaturated);
