@@ -21,7 +21,7 @@ include(GNUInstallDirs)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvodes)
 
-file(GLOB VPFLIP_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
+file(GLOB_RECURSE VPFLIP_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
 add_library(vpflip_core STATIC ${VPFLIP_CORE_SOURCES})
 add_library(vpflip::core ALIAS vpflip_core)
 set_target_properties(vpflip_core PROPERTIES
@@ -31,6 +31,8 @@ set_target_properties(vpflip_core PROPERTIES
 target_include_directories(vpflip_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Private headers of the sources (linalg/dense_lu.hpp, riccati/care_internal.hpp, ...).
+target_include_directories(vpflip_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
 target_compile_features(vpflip_core PUBLIC cxx_std_17)
 target_link_libraries(vpflip_core PUBLIC Eigen3::Eigen SUNDIALS::cvodes)
 target_compile_options(vpflip_core PRIVATE

@@ -1,0 +1,222 @@
+#pragma once
+/// @file riccati/care.hpp
+/// Per-step continuous algebraic Riccati equation (CARE) of eqs. 26-27,
+///
+///     A^T X + X A - X B R^-1 B^T X + Q = 0,      K = R^-1 B^T X,
+///
+/// for the controllers' sizes (6 states, 3 inputs), with fixed-size Eigen types and all workspace
+/// made at construction: CareSolver::solve() never touches the heap and never throws.
+///
+/// Methods (CareMethod):
+///  - kDoubling: structure-preserving doubling algorithm (SDA, Chu, Fan & Lin 2005) on the
+///    Cayley transform of the Hamiltonian H = [[A, -G], [-Q, -A^T]] (G = B R^-1 B^T), with the
+///    Cayley parameter |det H|^(1/2N). The default cold method (the fastest measured here).
+///  - kSign: matrix sign function of H by determinant-scaled Newton iteration on the symmetric
+///    matrix J H; the cold fallback.
+///  - kNewtonKleinman: Newton-Kleinman from the previous solution (warm start), extrapolated
+///    in time from the last solutions. Each step solves the Lyapunov equation
+///    (A - B K)^T D + D (A - B K) = -Res(X) as a symmetric Kronecker system of N(N+1)/2
+///    unknowns (21 for N = 6); by default the LU factorization of that system is reused from
+///    the previous control step while it contracts well (simplified Newton).
+///  - kAuto (default): warm Newton-Kleinman when a previous solution exists, else the primary
+///    cold method; falls back to the primary, then to the other cold method, when the warm start
+///    is not stabilizing or Newton does not converge.
+/// Every cold result is polished by Newton steps, and every result is checked before it is
+/// accepted: finite, relative residual <= residual_tolerance (definition at care_relative_residual),
+/// symmetric positive semidefinite, and stabilizing (eigenvalues of A - B K in the open left half
+/// plane, max Re(lambda) < -stability_margin * ||A - B K||_F). An ill-posed problem is reported as a
+/// CareStatus with a reason, never as a number; X() and K() then keep the last good solution.
+///
+/// The backward differential Riccati sweep sits beside this in riccati/dre.hpp.
+
+#include <vpflip/riccati/detail/care_workspace.hpp>
+#include <vpflip/types.hpp>
+
+#include <cstdint>
+#include <limits>
+
+namespace vpflip {
+
+/// Which algorithm solves the CARE.
+enum class CareMethod : std::uint8_t {
+  kAuto,            ///< warm Newton-Kleinman if possible, else the primary cold method, with fallbacks
+  kSign,            ///< matrix sign function of the Hamiltonian, then Newton polishing
+  kDoubling,        ///< structure-preserving doubling (SDA), then Newton polishing
+  kNewtonKleinman,  ///< Newton-Kleinman from the previous solution only (no fallback)
+};
+
+/// Outcome of a CARE solve. Everything but kOk is a failure; the reasons are ordered roughly from
+/// bad input, through ill-posed problems, to numerical failures.
+enum class CareStatus : std::uint8_t {
+  kOk,                        ///< solution accepted
+  kNotSolved,                 ///< no solve has run yet
+  kNonFiniteInput,            ///< an entry of A, B, Q or R is NaN or infinite
+  kRNotPositiveDefinite,      ///< R is not symmetric positive definite
+  kQNotPositiveSemidefinite,  ///< Q is not symmetric positive semidefinite
+  kNotStabilizable,           ///< (A, B) has an uncontrollable mode with Re(lambda) >= 0
+  kImaginaryAxisEigenvalues,  ///< the Hamiltonian has eigenvalues on the imaginary axis
+  kNoWarmStart,               ///< kNewtonKleinman was asked for but there is no previous solution
+  kWarmStartNotStabilizing,   ///< the previous solution does not stabilize the new (A, B)
+  kNoConvergence,             ///< the iteration did not converge within its iteration limit
+  kSingularIteration,         ///< a singular matrix was met inside the iteration
+  kResidualTooLarge,          ///< converged, but the relative residual exceeds the tolerance
+  kNotPositiveSemidefinite,   ///< the computed X is not symmetric positive semidefinite
+  kNotStabilizing,            ///< A - B K has an eigenvalue outside the open left half plane
+};
+
+/// Static, human-readable text of a status (never allocated).
+const char* to_string(CareStatus status) noexcept;
+/// Static name of a method ("auto", "sign", "doubling", "newton_kleinman").
+const char* to_string(CareMethod method) noexcept;
+/// True for statuses that mean invalid input (NaN/inf, R not SPD, Q not SPSD): the throwing
+/// interface maps them to InvalidArgument, the others to SolverError.
+bool is_input_error(CareStatus status) noexcept;
+
+/// Tuning of CareSolver. Defaults suit the controllers; validate() checks ranges.
+struct CareOptions {
+  CareMethod method = CareMethod::kAuto;
+  /// Cold method used by kAuto (kDoubling or kSign); the other one is the last fallback.
+  CareMethod primary = CareMethod::kDoubling;
+  /// kAuto only: start Newton-Kleinman from the previous solution when there is one.
+  bool warm_start = true;
+  /// Accept a solution when its relative residual (care_relative_residual) is at most this [-].
+  double residual_tolerance = 1e-10;
+  /// Warm Newton-Kleinman stops once the relative residual is at most this [-] (or stagnates).
+  double refine_tolerance = 1e-12;
+  /// Newton polishing after a cold method stops at this relative residual [-] (or stagnation).
+  double polish_tolerance = 1e-14;
+  /// Require max Re(eig(A - B K)) < -stability_margin * ||A - B K||_F [-]. Open left half plane
+  /// with a relative guard against eigenvalues that are on the axis up to rounding.
+  double stability_margin = 1e-12;
+  /// Relative tolerances of the input validation (linalg/definiteness.hpp, same policy and
+  /// default as kDefinitenessTolerance) [-]: Q and R are symmetric when
+  /// max |M - M^T| <= symmetry_tolerance * max |M|; Q is PSD when its smallest eigenvalue is
+  /// >= -psd_tolerance * max |lambda|, R is PD when it is > psd_tolerance * max |lambda|.
+  /// psd_tolerance also bounds the negative LDL^T pivots of a computed X (relative to
+  /// max |X(i,i)|) when its Lyapunov certificate fails.
+  double symmetry_tolerance = 1e-10;
+  double psd_tolerance = 1e-10;
+  /// Warm solves start from the previous solve's Lyapunov factorization (chord steps), and
+  /// refactor only when a chord step contracts by less than 10x.
+  bool reuse_factorization = true;
+  /// Warm solves start from the polynomial extrapolation of the last 2-3 solutions
+  /// (2 X1 - X2, or 3 X1 - 3 X2 + X3) unless the plain previous solution has a smaller residual.
+  bool extrapolate_warm_start = true;
+  /// Iteration limits. Warm Newton-Kleinman must converge within max_newton_steps (chord and
+  /// Newton steps together) or it is abandoned for a cold method (bounded time per step).
+  int max_newton_steps = 8;
+  int max_sign_iterations = 60;
+  int max_doubling_iterations = 60;
+
+  /// Throws InvalidArgument naming the first option out of range.
+  void validate() const;
+};
+
+/// What the last solve did. Plain data; message points to static text.
+struct CareReport {
+  CareStatus status = CareStatus::kNotSolved;
+  /// The method that produced the accepted solution, or the last one tried on failure.
+  CareMethod method = CareMethod::kAuto;
+  /// Iterations of that method (sign / doubling steps, or Newton-Kleinman steps when warm).
+  int iterations = 0;
+  /// Newton polishing steps after a cold method (0 for a warm Newton-Kleinman solve).
+  int newton_steps = 0;
+  /// Factorizations of the 21x21 Lyapunov operator (the rest of the Newton steps reused one).
+  int factorizations = 0;
+  /// Relative residual of the returned (or last rejected) X; NaN when none was computed.
+  double residual = std::numeric_limits<double>::quiet_NaN();
+  /// Newton-Kleinman was tried from the previous solution.
+  bool warm_started = false;
+  /// A fallback method ran after the first choice failed.
+  bool fell_back = false;
+  /// Why the first choice failed when fell_back is true (kOk otherwise).
+  CareStatus first_failure = CareStatus::kOk;
+  /// For input errors: the offending quantity ("A", "B", "Q", "R"), the entry and its value
+  /// (for asymmetry the entry and the asymmetry; for definiteness row = col = -1 and the
+  /// smallest eigenvalue of the symmetric part, linalg/definiteness.hpp).
+  const char* quantity = nullptr;
+  int row = -1;
+  int col = -1;
+  double value = 0.0;
+  /// Static text of status.
+  const char* message = "no solve has run yet";
+};
+
+/// Fixed-size CARE solver (Model/Data split: options at construction, all workspace inside,
+/// about 25 kB for 6x3). One solver per control loop (not thread-safe); consecutive solves of a
+/// slowly varying problem warm-start from each other. Instantiated for <6, 3> (CareSolver);
+/// other sizes need one line in each cpp/src/riccati/care_*.cpp.
+template <int N, int M>
+class CareSolverT {
+ public:
+  static constexpr int kStates = N;
+  static constexpr int kInputs = M;
+  using MatA = Eigen::Matrix<double, N, N>;
+  using MatB = Eigen::Matrix<double, N, M>;
+  using MatR = Eigen::Matrix<double, M, M>;
+  using MatK = Eigen::Matrix<double, M, N>;
+  using MatH = Eigen::Matrix<double, 2 * N, 2 * N>;
+
+  /// Throws InvalidArgument when options are out of range (the only place that can throw).
+  explicit CareSolverT(const CareOptions& options = CareOptions());
+
+  /// Solves eq. 26/27 for (A, B, Q, R); Q symmetric PSD, R symmetric PD (asymmetry within
+  /// symmetry_tolerance is symmetrized away). Returns the status (also in report()).
+  /// On success X() and K() hold the new solution; on failure they keep the last good one.
+  /// No heap allocation, no exceptions.
+  CareStatus solve(const MatA& A, const MatB& B, const MatA& Q, const MatR& R) noexcept;
+
+  /// Stabilizing solution X of the last successful solve (zero before the first).
+  const MatA& X() const noexcept { return w_.X; }
+  /// Gain K = R^-1 B^T X of the last successful solve; u = -K x (eqs. 24-25).
+  const MatK& K() const noexcept { return w_.K; }
+  /// True once any solve succeeded (X() and K() are then meaningful).
+  bool has_solution() const noexcept { return w_.has_solution; }
+  bool ok() const noexcept { return report_.status == CareStatus::kOk; }
+  CareStatus status() const noexcept { return report_.status; }
+  const CareReport& report() const noexcept { return report_; }
+
+  /// Forgets the previous solution: the next kAuto solve is cold.
+  void reset() noexcept;
+  const CareOptions& options() const noexcept { return options_; }
+  /// Throws InvalidArgument when options are out of range.
+  void set_options(const CareOptions& options);
+
+ private:
+  CareOptions options_;
+  CareReport report_;
+  /// Problem data, candidate, method workspace and the accepted solution (internal; the
+  /// algorithms are free functions over it in cpp/src/riccati/).
+  detail::CareWorkspace<N, M> w_;
+};
+
+/// The controllers' solver: 6 states, 3 inputs (eqs. 22-23).
+using CareSolver = CareSolverT<6, 3>;
+
+/// Relative residual used to accept solutions:
+///   ||A^T X + X A - X G X + Q||_F / (||A^T X||_F + ||X A||_F + ||X G X||_F + ||Q||_F),
+/// with G = B R^-1 B^T and X G X evaluated as V^T V, V = L^-1 B^T X (R = L L^T), which avoids the
+/// cancellation of forming G explicitly when R is badly scaled. 0 when the denominator is 0 and
+/// so is the numerator. Requires R symmetric positive definite (returns NaN otherwise).
+double care_relative_residual(const Mat6& A, const Mat63& B, const Mat6& Q, const Mat3& R,
+                              const Mat6& X);
+
+/// Offline convenience: the stabilizing solution X of eq. 26/27 for the 6x3 system.
+/// Throws InvalidArgument for invalid input (NaN/inf, R not SPD, Q not SPSD; the message names the
+/// quantity and value) and SolverError for a problem without stabilizing solution or a numerical
+/// failure (the message gives the reason).
+Mat6 care(const Mat6& A, const Mat63& B, const Mat6& Q, const Mat3& R,
+          const CareOptions& options = CareOptions());
+
+/// Like care(), returning the gain K = R^-1 B^T X as well.
+struct CareSolution {
+  Mat6 X;
+  Mat36 K;
+  CareReport report;
+};
+CareSolution care_solve(const Mat6& A, const Mat63& B, const Mat6& Q, const Mat3& R,
+                        const CareOptions& options = CareOptions());
+
+extern template class CareSolverT<6, 3>;
+
+}  // namespace vpflip

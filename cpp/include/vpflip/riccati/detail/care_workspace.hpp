@@ -1,0 +1,67 @@
+#pragma once
+/// @file riccati/detail/care_workspace.hpp
+/// Internal: the data of one CareSolverT (riccati/care.hpp), here only because the solver holds
+/// it by value (fixed size, made at construction, so solve() never allocates). Plain data: the
+/// algorithms over it are free functions private to the library (cpp/src/riccati/care_*.cpp).
+/// Nothing outside vpflip's sources may read or write it.
+
+#include <vpflip/riccati/detail/dense_lu.hpp>
+#include <vpflip/riccati/detail/lyapunov_kron.hpp>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+namespace vpflip::detail {
+
+template <int N, int M>
+struct CareWorkspace {
+  using MatA = Eigen::Matrix<double, N, N>;
+  using MatB = Eigen::Matrix<double, N, M>;
+  using MatR = Eigen::Matrix<double, M, M>;
+  using MatK = Eigen::Matrix<double, M, N>;
+  using MatH = Eigen::Matrix<double, 2 * N, 2 * N>;
+
+  // Problem data (validated copies) and derived quantities.
+  MatA A, Q;
+  MatB B;
+  MatR R;
+  Eigen::LLT<MatR> Rchol;  ///< R = L L^T
+  MatR Linv;               ///< L^-1
+  MatK W;                  ///< L^-1 B^T, so G = W^T W
+  MatA G;                  ///< B R^-1 B^T
+  MatH H;                  ///< Hamiltonian (built only when a cold method runs)
+  // Cache of the last validated Q and R (the controllers pass the same weights every step).
+  MatA Q_seen;
+  MatR R_seen;
+  bool weights_valid = false;
+
+  // Candidate and its residual pieces.
+  MatA Xc, AtX, XGX, Res, Ac, D, T1, T2, T3;
+  MatK V, Kc;
+  double residual = 0.0;     ///< relative residual of Xc [-]
+  double denominator = 0.0;  ///< its denominator, in the units of Q
+  bool dichotomy = false;  ///< a cold iteration converged this solve (H has no axis eigenvalue)
+  bool factor_valid = false;  ///< lyap holds the operator of a recent closed loop
+  bool factor_stale = false;  ///< its chord steps contracted poorly: refactor next time
+  MatA X_prev, X_prev2;       ///< the solutions before X (extrapolation of warm starts)
+  int consecutive_ok = 0;     ///< how many of X, X_prev, X_prev2 are consecutive successes
+
+  // Method workspace.
+  SymmetricLyapunovKron<N> lyap;
+  DenseLU<N> lu_n;
+  DenseLU<2 * N> lu_2n;
+  Eigen::LDLT<MatA> ldlt;
+  Eigen::LLT<MatH> llt_2n;
+  Eigen::RealSchur<MatA> schur_n;
+  Eigen::RealSchur<MatH> schur_2n;
+  MatH Z, Zinv;
+  MatA E, Gk, Hk;
+
+  // Accepted solution.
+  MatA X;
+  MatK K;
+  bool has_solution = false;
+};
+
+}  // namespace vpflip::detail

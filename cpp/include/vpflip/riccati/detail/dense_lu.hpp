@@ -1,0 +1,40 @@
+#pragma once
+/// @file riccati/detail/dense_lu.hpp
+/// Internal: the declaration of the CARE solver's small dense LU, here only because
+/// CareSolverT holds it by value (its size). The member definitions are private to the library
+/// (cpp/src/linalg/dense_lu.hpp); nothing outside vpflip's sources may call them.
+
+#include <Eigen/Core>
+
+namespace vpflip::detail {
+
+/// LU factorization with partial pivoting of a small fixed-size matrix, written for sizes
+/// 6 .. 21 where Eigen's PartialPivLU spends most of its time in blocked kernels (packing,
+/// triangular_solve_matrix) meant for large matrices. Column-major; every inner loop is a
+/// contiguous axpy or dot product.
+template <int K>
+class DenseLU {
+ public:
+  using Mat = Eigen::Matrix<double, K, K>;
+  /// Factors P A = L U. False when a pivot is below K eps max|A| (numerically singular).
+  bool compute(const Mat& A) noexcept;
+  /// B <- A^-1 B.
+  template <int C>
+  void solve_in_place(Eigen::Matrix<double, K, C>& B) const noexcept;
+  /// B <- A^-T B.
+  template <int C>
+  void solve_transposed_in_place(Eigen::Matrix<double, K, C>& B) const noexcept;
+  /// log |det A|.
+  double log_abs_det() const noexcept;
+  /// min |U(k,k)| / max |U(k,k)|, a cheap conditioning indicator.
+  double pivot_ratio() const noexcept;
+
+ private:
+  void solve_column(double* b) const noexcept;
+  void solve_column_transposed(double* b) const noexcept;
+  Mat lu_;
+  double inv_diag_[K];  ///< 1 / U(k,k)
+  int piv_[K];
+};
+
+}  // namespace vpflip::detail

@@ -1,0 +1,30 @@
+#pragma once
+/// @file riccati/detail/lyapunov_kron.hpp
+/// Internal: the declaration of the CARE solver's Lyapunov operator, here only because
+/// CareSolverT holds it by value (its size). Defined in cpp/src/riccati/lyapunov_kron.cpp.
+
+#include <vpflip/riccati/detail/dense_lu.hpp>
+
+#include <Eigen/Core>
+
+namespace vpflip::detail {
+
+/// Lyapunov operator X -> Ac^T X + X Ac restricted to symmetric X, as a dense system in the
+/// P = N(N+1)/2 upper-triangular unknowns (21 for N = 6), LU-factored with partial pivoting.
+template <int N>
+class SymmetricLyapunovKron {
+ public:
+  static constexpr int P = N * (N + 1) / 2;
+  using MatN = Eigen::Matrix<double, N, N>;
+  /// Builds and factors the operator of Ac. False when it is numerically singular
+  /// (Ac has eigenvalues with lambda_i + lambda_j = 0).
+  bool factor(const MatN& Ac) noexcept;
+  /// Solves Ac^T X + X Ac = C for symmetric X (C symmetric) with the last factorization.
+  void solve(const MatN& C, MatN& X) const noexcept;
+
+ private:
+  Eigen::Matrix<double, P, P> op_;
+  DenseLU<P> lu_;
+};
+
+}  // namespace vpflip::detail

@@ -1,0 +1,173 @@
+#pragma once
+// Private: the member definitions of detail::DenseLU (declared in
+// vpflip/riccati/detail/dense_lu.hpp), the one small dense LU of the library. Included by the
+// sources that factor (the CARE's sign and doubling iterations, the Lyapunov operator); the
+// sizes the CARE uses are instantiated once in linalg/dense_lu.cpp.
+
+#include <vpflip/riccati/detail/dense_lu.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+namespace vpflip::detail {
+
+template <int K>
+bool DenseLU<K>::compute(const Mat& A) noexcept {
+  lu_ = A;
+  double* a = lu_.data();  // column-major: entry (r, c) at a[c * K + r]
+  double scale = 0.0;
+  for (int i = 0; i < K * K; ++i) scale = std::max(scale, std::abs(a[i]));
+  if (!(scale > 0.0) || !std::isfinite(scale)) return false;
+  const double tiny = K * std::numeric_limits<double>::epsilon() * scale;
+  // Right-looking elimination with partial pivoting (LAPACK dgetf2 order); the multipliers
+  // overwrite the eliminated part of each column.
+  for (int k = 0; k < K; ++k) {
+    double* __restrict colk = a + k * K;
+    int p = k;
+    double best = std::abs(colk[k]);
+    for (int r = k + 1; r < K; ++r) {
+      const double v = std::abs(colk[r]);
+      if (v > best) {
+        best = v;
+        p = r;
+      }
+    }
+    if (!(best > tiny)) return false;
+    piv_[k] = p;
+    if (p != k) {
+      for (int c = 0; c < K; ++c) std::swap(a[c * K + k], a[c * K + p]);
+    }
+    const double inv = 1.0 / colk[k];
+    inv_diag_[k] = inv;
+    for (int r = k + 1; r < K; ++r) colk[r] *= inv;
+    for (int c = k + 1; c < K; ++c) {
+      double* __restrict colc = a + c * K;
+      const double u = colc[k];
+      if (u == 0.0) continue;
+      for (int r = k + 1; r < K; ++r) colc[r] -= colk[r] * u;
+    }
+  }
+  return true;
+}
+
+template <int K>
+void DenseLU<K>::solve_column(double* b) const noexcept {
+  const double* a = lu_.data();
+  // P A = L U with the interchanges applied to whole rows: permute b first, then substitute
+  // column by column (contiguous axpy loops).
+  for (int k = 0; k < K; ++k) {
+    if (piv_[k] != k) std::swap(b[k], b[piv_[k]]);
+  }
+  for (int k = 0; k < K; ++k) {
+    const double bk = b[k];
+    if (bk == 0.0) continue;
+    const double* __restrict colk = a + k * K;
+    for (int r = k + 1; r < K; ++r) b[r] -= colk[r] * bk;
+  }
+  for (int k = K - 1; k >= 0; --k) {
+    const double* __restrict colk = a + k * K;
+    const double bk = b[k] * inv_diag_[k];
+    b[k] = bk;
+    for (int r = 0; r < k; ++r) b[r] -= colk[r] * bk;
+  }
+}
+
+template <int K>
+void DenseLU<K>::solve_column_transposed(double* b) const noexcept {
+  // A^T = U^T L^T P: solve U^T y = b, then L^T z = y, then undo the interchanges.
+  const double* a = lu_.data();
+  for (int k = 0; k < K; ++k) {
+    const double* __restrict colk = a + k * K;
+    double s = b[k];
+    for (int r = 0; r < k; ++r) s -= colk[r] * b[r];
+    b[k] = s * inv_diag_[k];
+  }
+  for (int k = K - 1; k >= 0; --k) {
+    const double* __restrict colk = a + k * K;
+    double s = b[k];
+    for (int r = k + 1; r < K; ++r) s -= colk[r] * b[r];
+    b[k] = s;
+  }
+  for (int k = K - 1; k >= 0; --k) {
+    if (piv_[k] != k) std::swap(b[k], b[piv_[k]]);
+  }
+}
+
+template <int K>
+template <int C>
+void DenseLU<K>::solve_in_place(Eigen::Matrix<double, K, C>& B) const noexcept {
+  if constexpr (C == 1) {
+    solve_column(B.data());
+  } else {
+    // Several right-hand sides: work on rows of a row-major copy, so every update is a
+    // fixed-length (C) contiguous row operation that vectorizes and unrolls.
+    Eigen::Matrix<double, K, C, Eigen::RowMajor> Y = B;
+    for (int k = 0; k < K; ++k) {
+      if (piv_[k] != k) Y.row(k).swap(Y.row(piv_[k]));
+    }
+    for (int k = 0; k < K; ++k) {
+      for (int r = k + 1; r < K; ++r) {
+        const double l = lu_(r, k);
+        if (l != 0.0) Y.row(r) -= l * Y.row(k);
+      }
+    }
+    for (int k = K - 1; k >= 0; --k) {
+      Y.row(k) *= inv_diag_[k];
+      for (int r = 0; r < k; ++r) {
+        const double u = lu_(r, k);
+        if (u != 0.0) Y.row(r) -= u * Y.row(k);
+      }
+    }
+    B = Y;
+  }
+}
+
+template <int K>
+template <int C>
+void DenseLU<K>::solve_transposed_in_place(Eigen::Matrix<double, K, C>& B) const noexcept {
+  if constexpr (C == 1) {
+    solve_column_transposed(B.data());
+  } else {
+    // A^T = U^T L^T P, row operations on a row-major copy as in solve_in_place.
+    Eigen::Matrix<double, K, C, Eigen::RowMajor> Y = B;
+    for (int k = 0; k < K; ++k) {
+      for (int r = 0; r < k; ++r) {
+        const double u = lu_(r, k);
+        if (u != 0.0) Y.row(k) -= u * Y.row(r);
+      }
+      Y.row(k) *= inv_diag_[k];
+    }
+    for (int k = K - 1; k >= 0; --k) {
+      for (int r = k + 1; r < K; ++r) {
+        const double l = lu_(r, k);
+        if (l != 0.0) Y.row(k) -= l * Y.row(r);
+      }
+    }
+    for (int k = K - 1; k >= 0; --k) {
+      if (piv_[k] != k) Y.row(k).swap(Y.row(piv_[k]));
+    }
+    B = Y;
+  }
+}
+
+template <int K>
+double DenseLU<K>::log_abs_det() const noexcept {
+  double s = 0.0;
+  for (int k = 0; k < K; ++k) s -= std::log(std::abs(inv_diag_[k]));
+  return s;
+}
+
+template <int K>
+double DenseLU<K>::pivot_ratio() const noexcept {
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  for (int k = 0; k < K; ++k) {
+    const double u = 1.0 / std::abs(inv_diag_[k]);
+    lo = std::min(lo, u);
+    hi = std::max(hi, u);
+  }
+  return hi > 0.0 ? lo / hi : 0.0;
+}
+
+}  // namespace vpflip::detail

@@ -1,0 +1,101 @@
+// Cold CARE method: the structure-preserving doubling algorithm (SDA) for eqs. 26-27
+// (CareMethod::kDoubling, the default cold method).
+#include "riccati/care_internal.hpp"
+
+#include "linalg/dense_lu.hpp"
+
+namespace vpflip::care_impl {
+
+namespace {
+
+// Doubling: E_k -> 0 quadratically; once ||E_k||_1 is below this the next correction of H_k is
+// below 1e-16 relative.
+constexpr double kDoublingTolerance = 1e-8;
+
+}  // namespace
+
+template <int N, int M>
+CareStatus run_doubling(Workspace<N, M>& w, const CareOptions& o, int& iterations) noexcept {
+  // SDA for CARE (Chu, Fan & Lin 2005) with the Cayley parameter gamma:
+  //   A_g = A - g I, W_g = A_g^T + Q A_g^-1 G,
+  //   E_0 = I + 2g W_g^-T, G_0 = 2g A_g^-1 G W_g^-1, H_0 = 2g W_g^-1 Q A_g^-1,
+  //   E+ = E (I + G H)^-1 E, G+ = G + E (I + G H)^-1 G E^T, H+ = H + E^T H (I + G H)^-1 E,
+  // H_k -> X and E_k -> 0 quadratically unless the Hamiltonian has imaginary-axis eigenvalues.
+  iterations = 0;
+  w.G.noalias() = w.W.transpose() * w.W;
+  // gamma: geometric mean of the Hamiltonian eigenvalue moduli, |det H|^(1/2N), which
+  // balances the Cayley factors of the fastest and slowest closed-loop modes.
+  w.Z.template topLeftCorner<N, N>() = -w.Q;
+  w.Z.template topRightCorner<N, N>() = -w.A.transpose();
+  w.Z.template bottomLeftCorner<N, N>() = -w.A;
+  w.Z.template bottomRightCorner<N, N>() = w.G;  // J H: same determinant as H
+  const bool det_ok = w.lu_2n.compute(w.Z);
+  const double logdet = det_ok ? w.lu_2n.log_abs_det() : 0.0;
+  double gamma = det_ok ? std::exp(logdet / (2 * N)) : 1.0;
+  if (!(gamma > 0.0) || !std::isfinite(gamma)) gamma = 1.0;
+  using MatA = typename Workspace<N, M>::MatA;
+  const MatA I = MatA::Identity();
+  // A_g must be well conditioned: move gamma off the eigenvalues of A.
+  bool conditioned = false;
+  for (int attempt = 0; attempt < 6; ++attempt) {
+    w.T1 = w.A - gamma * I;
+    if (w.lu_n.compute(w.T1) && w.lu_n.pivot_ratio() > 1e-8) {
+      conditioned = true;
+      break;
+    }
+    gamma *= 1.75;
+  }
+  if (!conditioned) return CareStatus::kSingularIteration;
+  w.T2 = w.G;
+  w.lu_n.solve_in_place(w.T2);             // A_g^-1 G
+  w.Hk = w.Q;
+  w.lu_n.solve_transposed_in_place(w.Hk);  // A_g^-T Q = (Q A_g^-1)^T
+  w.T3 = w.T1.transpose();
+  w.T3.noalias() += w.Q * w.T2;             // W_g
+  if (!w.lu_n.compute(w.T3)) return CareStatus::kSingularIteration;
+  w.E = I;
+  w.lu_n.solve_transposed_in_place(w.E);   // W_g^-T
+  w.E = (2.0 * gamma) * w.E + I;
+  w.Gk = w.T2.transpose();
+  w.lu_n.solve_transposed_in_place(w.Gk);  // W_g^-T (A_g^-1 G)^T = (A_g^-1 G W_g^-1)^T
+  w.T1 = w.Hk.transpose();
+  w.lu_n.solve_in_place(w.T1);             // W_g^-1 Q A_g^-1
+  w.Hk = w.T1;
+  symmetrize<N>(w.Gk);
+  symmetrize<N>(w.Hk);
+  w.Gk *= 2.0 * gamma;
+  w.Hk *= 2.0 * gamma;
+  bool converged = false;
+  while (iterations < o.max_doubling_iterations) {
+    ++iterations;
+    w.T3 = I;
+    w.T3.noalias() += w.Gk * w.Hk;  // I + G H, nonsingular for G, H >= 0
+    if (!w.lu_n.compute(w.T3)) return CareStatus::kSingularIteration;
+    w.T1 = w.E;
+    w.lu_n.solve_in_place(w.T1);  // (I + G H)^-1 E
+    w.T2 = w.Gk;
+    w.lu_n.solve_in_place(w.T2);  // (I + G H)^-1 G
+    w.T3.noalias() = w.E * w.T2;
+    w.Gk.noalias() += w.T3 * w.E.transpose();
+    w.T3.noalias() = w.E.transpose() * w.Hk;
+    w.Hk.noalias() += w.T3 * w.T1;
+    w.T3.noalias() = w.E * w.T1;
+    w.E = w.T3;
+    symmetrize<N>(w.Gk);
+    symmetrize<N>(w.Hk);
+    const double ne = norm1(w.E);
+    if (!std::isfinite(ne) || !w.Hk.allFinite()) return CareStatus::kSingularIteration;
+    if (ne <= kDoublingTolerance) {
+      converged = true;
+      break;
+    }
+  }
+  if (!converged) return CareStatus::kNoConvergence;
+  w.dichotomy = true;  // E_k -> 0: no eigenvalue of H on the imaginary axis
+  w.Xc = w.Hk;
+  return CareStatus::kOk;
+}
+
+template CareStatus run_doubling<6, 3>(Workspace<6, 3>&, const CareOptions&, int&) noexcept;
+
+}  // namespace vpflip::care_impl

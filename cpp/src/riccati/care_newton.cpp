@@ -1,0 +1,130 @@
+// Newton-Kleinman for the CARE of eqs. 26-27: the warm per-step path from the previous
+// solutions (extrapolated in time, chord steps on a reused Lyapunov factorization) and the
+// polishing of the cold methods' results. See care_internal.hpp for the numerical notes.
+#include "riccati/care_internal.hpp"
+
+namespace vpflip::care_impl {
+
+namespace {
+
+// Warm Newton: a chord step (reused factorization) must reduce the residual at least this much,
+// else the operator is refactored at the current iterate.
+constexpr double kChordReduction = 0.1;
+constexpr double kChordStale = 0.02;
+// An extrapolated warm start with a residual below this is used without comparing it with
+// the plain previous solution (saves an evaluation per step).
+constexpr double kExtrapolationGood = 1e-4;
+
+// w.Xc from w.X, w.X_prev, w.X_prev2.
+template <int N, int M>
+void extrapolate(Workspace<N, M>& w) noexcept {
+  // Polynomial extrapolation in time of the last solutions (equally spaced control steps):
+  // quadratic 3 X_k-1 - 3 X_k-2 + X_k-3 when three are consecutive, else linear. Along a smooth
+  // trajectory the warm-start residual drops from O(h) to O(h^3) (1e-3 -> 1e-7 on a 1 kHz flip).
+  if (w.consecutive_ok >= 3) {
+    w.Xc = 3.0 * (w.X - w.X_prev) + w.X_prev2;
+  } else {
+    w.Xc = 2.0 * w.X - w.X_prev;
+  }
+}
+
+}  // namespace
+
+template <int N, int M>
+CareStatus run_newton(Workspace<N, M>& w, const CareOptions& o, CareReport& rep, bool warm,
+                      int& steps) noexcept {
+  steps = 0;
+  if (warm) {
+    // Start from the previous solution, or from its linear extrapolation in time when the two
+    // previous solves were consecutive successes (the residual drops from O(h) to O(h^2) along
+    // a smooth trajectory); keep whichever has the smaller residual.
+    if (o.extrapolate_warm_start && w.consecutive_ok >= 2) {
+      extrapolate(w);
+      evaluate(w);
+      if (!(w.residual <= kExtrapolationGood)) {
+        const double r_extrapolated = w.residual;
+        w.Xc = w.X;
+        evaluate(w);
+        if (r_extrapolated < w.residual) {
+          extrapolate(w);
+          evaluate(w);
+        }
+      }
+    } else {
+      w.Xc = w.X;
+      evaluate(w);
+    }
+  } else {
+    evaluate(w);
+  }
+  if (!std::isfinite(w.residual)) return CareStatus::kNoConvergence;
+  w.Ac = w.A;
+  w.Ac.noalias() -= w.B * w.Kc;
+  if (warm) {
+    // Kleinman's iteration needs a stabilizing start: A - B K(X_0) Hurwitz.
+    w.T1 = 2.0 * w.XGX - w.AtX - w.AtX.transpose();  // -(Ac^T X + X Ac)
+    if (!stability_certified(w, o, w.Ac, w.Xc, w.T1) && !eigenvalues_stable(w, o, w.Ac)) {
+      return CareStatus::kWarmStartNotStabilizing;
+    }
+  }
+  // Warm solves may keep the Lyapunov factorization of an earlier iterate (chord, i.e.
+  // simplified Newton steps): the closed loop moves little between control steps, so a chord
+  // step contracts by about the relative change of A - B K for the price of a substitution.
+  // A chord step that contracts by less than kChordReduction triggers a refactorization at the
+  // current iterate (a true Newton-Kleinman step); one that contracts by less than
+  // kChordStale marks the factorization for renewal at the start of the next solve.
+  // Cold results are polished further than warm ones: cold solves are rare, and the tighter
+  // target removes the last 1e-9 of relative error in X on ill-conditioned problems.
+  const double target = warm ? o.refine_tolerance : o.polish_tolerance;
+  const bool reuse = o.reuse_factorization;
+  bool have_factor = warm && reuse && w.factor_valid && !w.factor_stale;
+  bool last_was_chord = false;
+  double previous = kInf;
+  for (;;) {
+    if (last_was_chord && w.residual > kChordStale * previous) w.factor_stale = true;
+    if (w.residual <= target) return CareStatus::kOk;
+    if (last_was_chord && w.residual > kChordReduction * previous) {
+      if (w.residual > previous) {  // the stale operator made it worse: undo the step
+        w.Xc -= w.D;
+        evaluate(w);
+        w.Ac = w.A;
+        w.Ac.noalias() -= w.B * w.Kc;
+      }
+      have_factor = false;
+    } else if (steps > 0 && w.residual > 0.5 * previous) {
+      // A Newton step that does not halve the residual: Newton converges quadratically only
+      // once r < 1/C (C grows with the conditioning), but it must not stall. Stagnation means
+      // the rounding floor (accept when small enough) or no convergence.
+      return w.residual <= o.residual_tolerance ? CareStatus::kOk
+                                                      : CareStatus::kNoConvergence;
+    }
+    // The step limit bounds the time per control step and catches the linear convergence of
+    // critical problems (imaginary-axis Hamiltonian eigenvalues).
+    if (steps >= o.max_newton_steps) {
+      return w.residual <= o.residual_tolerance ? CareStatus::kOk
+                                                      : CareStatus::kNoConvergence;
+    }
+    last_was_chord = have_factor;
+    if (!have_factor) {
+      w.factor_valid = w.lyap.factor(w.Ac);
+      if (!w.factor_valid) return CareStatus::kSingularIteration;
+      w.factor_stale = false;
+      ++rep.factorizations;
+      have_factor = reuse;  // without reuse every step refactors (plain Newton-Kleinman)
+    }
+    w.T1 = -w.Res;
+    w.lyap.solve(w.T1, w.D);  // (A - B K)^T D + D (A - B K) = -Res(X)
+    w.Xc += w.D;
+    previous = w.residual;
+    ++steps;
+    evaluate(w);
+    if (!std::isfinite(w.residual)) return CareStatus::kNoConvergence;
+    w.Ac = w.A;
+    w.Ac.noalias() -= w.B * w.Kc;
+  }
+}
+
+template CareStatus run_newton<6, 3>(Workspace<6, 3>&, const CareOptions&, CareReport&, bool,
+                                     int&) noexcept;
+
+}  // namespace vpflip::care_impl

@@ -1,0 +1,92 @@
+// Cold CARE method: the matrix sign function of the Hamiltonian of eqs. 26-27 (CareMethod::kSign).
+#include "riccati/care_internal.hpp"
+
+#include "linalg/dense_lu.hpp"
+
+#include <Eigen/QR>
+
+namespace vpflip::care_impl {
+
+namespace {
+
+// Sign iteration: stop determinant scaling once the relative change is below this (pure Newton
+// then converges quadratically), and converge when the change is below kSignTolerance.
+constexpr double kSignScalingOff = 1e-2;
+constexpr double kSignTolerance = 1e-12;
+
+}  // namespace
+
+template <int N, int M>
+CareStatus run_sign(Workspace<N, M>& w, const CareOptions& o, int& iterations) noexcept {
+  // Newton iteration for sign(H) carried on the symmetric matrix W = J H, J = [[0, I], [-I, 0]]:
+  // W <- (W / c + c J W^-1 J) / 2 with the determinant scaling c = |det W|^(1/2N) while far
+  // from convergence (Byers 1987; Kenney & Laub 1995).
+  iterations = 0;
+  w.G.noalias() = w.W.transpose() * w.W;
+  w.Z.template topLeftCorner<N, N>() = -w.Q;
+  w.Z.template topRightCorner<N, N>() = -w.A.transpose();
+  w.Z.template bottomLeftCorner<N, N>() = -w.A;
+  w.Z.template bottomRightCorner<N, N>() = w.G;
+  bool scale = true;
+  bool converged = false;
+  double previous = kInf;
+  while (iterations < o.max_sign_iterations) {
+    ++iterations;
+    if (!w.lu_2n.compute(w.Z)) return CareStatus::kSingularIteration;
+    const double logdet = w.lu_2n.log_abs_det();
+    w.Zinv.setIdentity();
+    w.lu_2n.solve_in_place(w.Zinv);
+    const double c = scale ? std::exp(logdet / (2 * N)) : 1.0;
+    const double a = 0.5 / c;
+    const double b = 0.5 * c;
+    // Zn = a Z + b J Zinv J, J M J = [[-M22, M21], [M12, -M11]]; written into w.H as scratch.
+    w.H.template topLeftCorner<N, N>() =
+        a * w.Z.template topLeftCorner<N, N>() - b * w.Zinv.template bottomRightCorner<N, N>();
+    w.H.template topRightCorner<N, N>() =
+        a * w.Z.template topRightCorner<N, N>() + b * w.Zinv.template bottomLeftCorner<N, N>();
+    w.H.template bottomLeftCorner<N, N>() =
+        a * w.Z.template bottomLeftCorner<N, N>() + b * w.Zinv.template topRightCorner<N, N>();
+    w.H.template bottomRightCorner<N, N>() =
+        a * w.Z.template bottomRightCorner<N, N>() - b * w.Zinv.template topLeftCorner<N, N>();
+    symmetrize<2 * N>(w.H);  // keep W exactly symmetric (J H Hamiltonian)
+    w.Zinv = w.H;
+    const double nz = norm1(w.Zinv);
+    const double change = norm1(w.Zinv - w.Z) / nz;
+    w.Z = w.Zinv;
+    if (!std::isfinite(change)) return CareStatus::kSingularIteration;
+    if (change < kSignScalingOff) scale = false;
+    if (change <= kSignTolerance) {
+      converged = true;
+      break;
+    }
+    // Rounding floor: quadratic convergence has stopped well below the scaling switch.
+    if (!scale && change < 1e-6 && change >= previous) {
+      converged = true;
+      break;
+    }
+    previous = change;
+  }
+  if (!converged) return CareStatus::kNoConvergence;
+  w.dichotomy = true;  // sign(H) exists: no eigenvalue on the imaginary axis
+  // sign(H) = -J W. The stable invariant subspace [I; X] satisfies (sign(H) + I) [I; X] = 0:
+  // [S12; S22 + I] X = -[S11 + I; S21], i.e. [-W22; W12 + I] X = [W21 - I; -W11].
+  Eigen::Matrix<double, 2 * N, N> lhs;
+  Eigen::Matrix<double, 2 * N, N> rhs;
+  lhs.template topRows<N>() = -w.Z.template bottomRightCorner<N, N>();
+  lhs.template bottomRows<N>() = w.Z.template topRightCorner<N, N>();
+  lhs.template bottomRows<N>().diagonal().array() += 1.0;
+  rhs.template topRows<N>() = w.Z.template bottomLeftCorner<N, N>();
+  rhs.template topRows<N>().diagonal().array() -= 1.0;
+  rhs.template bottomRows<N>() = -w.Z.template topLeftCorner<N, N>();
+  Eigen::HouseholderQR<Eigen::Matrix<double, 2 * N, N>> qr(lhs);
+  const auto Rdiag = qr.matrixQR().diagonal();
+  const double rmax = Rdiag.cwiseAbs().maxCoeff();
+  if (!(Rdiag.cwiseAbs().minCoeff() > 2 * N * kEps * rmax)) return CareStatus::kSingularIteration;
+  w.T1 = qr.solve(rhs);
+  w.Xc = 0.5 * (w.T1 + w.T1.transpose());
+  return w.Xc.allFinite() ? CareStatus::kOk : CareStatus::kSingularIteration;
+}
+
+template CareStatus run_sign<6, 3>(Workspace<6, 3>&, const CareOptions&, int&) noexcept;
+
+}  // namespace vpflip::care_impl

@@ -1,0 +1,358 @@
+// The CARE solver of eqs. 26-27 (riccati/care.hpp): construction, input validation, the
+// evaluation and acceptance of a candidate X, and the orchestration of the methods in solve().
+// The methods themselves are in care_newton.cpp, care_sign.cpp and care_doubling.cpp, the
+// failure classification in care_diagnose.cpp; care_internal.hpp has the numerical notes.
+#include "riccati/care_internal.hpp"
+
+#include <vpflip/linalg/definiteness.hpp>
+
+#include <algorithm>
+
+namespace vpflip {
+
+namespace care_impl {
+
+namespace {
+
+// True when S1 - shift1 I and S2 - shift2 I are both positive definite: two Cholesky
+// factorizations run side by side (fixed size, nothing stored), so the square-root and division
+// latencies of one overlap those of the other.
+template <int K>
+bool both_positive_definite(const Eigen::Matrix<double, K, K>& S1, double shift1,
+                            const Eigen::Matrix<double, K, K>& S2, double shift2) {
+  double L1[K][K], L2[K][K];
+  for (int j = 0; j < K; ++j) {
+    double d1 = S1(j, j) - shift1;
+    double d2 = S2(j, j) - shift2;
+    for (int k = 0; k < j; ++k) {
+      d1 -= L1[j][k] * L1[j][k];
+      d2 -= L2[j][k] * L2[j][k];
+    }
+    if (!(d1 > 0.0) || !(d2 > 0.0)) return false;
+    const double l1 = std::sqrt(d1), l2 = std::sqrt(d2);
+    const double inv1 = 1.0 / l1, inv2 = 1.0 / l2;
+    L1[j][j] = l1;
+    L2[j][j] = l2;
+    for (int i = j + 1; i < K; ++i) {
+      double v1 = S1(i, j), v2 = S2(i, j);
+      for (int k = 0; k < j; ++k) {
+        v1 -= L1[i][k] * L1[j][k];
+        v2 -= L2[i][k] * L2[j][k];
+      }
+      L1[i][j] = v1 * inv1;
+      L2[i][j] = v2 * inv2;
+    }
+  }
+  return true;
+}
+
+template <typename Derived>
+bool first_non_finite(const Eigen::MatrixBase<Derived>& m, int& row, int& col, double& value) {
+  for (int j = 0; j < m.cols(); ++j) {
+    for (int i = 0; i < m.rows(); ++i) {
+      if (!std::isfinite(m(i, j))) {
+        row = i;
+        col = j;
+        value = m(i, j);
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+template <int N, int M>
+CareStatus validate_inputs(Workspace<N, M>& w, const CareOptions& o, CareReport& rep,
+                           const typename Workspace<N, M>::MatA& A,
+                           const typename Workspace<N, M>::MatB& B,
+                           const typename Workspace<N, M>::MatA& Q,
+                           const typename Workspace<N, M>::MatR& R) noexcept {
+  int row = -1, col = -1;
+  double value = 0.0;
+  const char* quantity = nullptr;
+  if (first_non_finite(A, row, col, value)) {
+    quantity = "A";
+  } else if (first_non_finite(B, row, col, value)) {
+    quantity = "B";
+  } else if (first_non_finite(Q, row, col, value)) {
+    quantity = "Q";
+  } else if (first_non_finite(R, row, col, value)) {
+    quantity = "R";
+  }
+  if (quantity != nullptr) {
+    rep.quantity = quantity;
+    rep.row = row;
+    rep.col = col;
+    rep.value = value;
+    return CareStatus::kNonFiniteInput;
+  }
+
+  // The weights are usually the same every control step: validate them once. One policy for
+  // both (linalg/definiteness.hpp) with the CARE's own tolerances: R symmetric positive
+  // definite, Q symmetric positive semidefinite; the report names the worst entry (asymmetry)
+  // or the smallest eigenvalue of the symmetric part.
+  if (!(w.weights_valid && Q == w.Q_seen && R == w.R_seen)) {
+    w.weights_valid = false;
+    const DefinitenessCheck r_check =
+        check_symmetric_definite<M>(R, o.symmetry_tolerance, o.psd_tolerance);
+    if (!r_check.satisfies(Definiteness::kPositiveDefinite)) {
+      rep.quantity = "R";
+      rep.row = r_check.row;
+      rep.col = r_check.col;
+      rep.value = r_check.value;
+      return CareStatus::kRNotPositiveDefinite;
+    }
+    const DefinitenessCheck q_check =
+        check_symmetric_definite<N>(Q, o.symmetry_tolerance, o.psd_tolerance);
+    if (!q_check.satisfies(Definiteness::kPositiveSemidefinite)) {
+      rep.quantity = "Q";
+      rep.row = q_check.row;
+      rep.col = q_check.col;
+      rep.value = q_check.value;
+      return CareStatus::kQNotPositiveSemidefinite;
+    }
+    // Asymmetry within symmetry_tolerance is symmetrized away.
+    w.R = 0.5 * (R + R.transpose());
+    w.Q = 0.5 * (Q + Q.transpose());
+    w.Rchol.compute(w.R);
+    if (w.Rchol.info() != Eigen::Success) {  // not expected once the eigenvalues passed
+      rep.quantity = "R";
+      rep.value = r_check.lambda_min;
+      return CareStatus::kRNotPositiveDefinite;
+    }
+    // L^-1 once per weight change: W = L^-1 B^T and K = L^-T V become small fixed products.
+    w.Linv.setIdentity();
+    w.Rchol.matrixL().solveInPlace(w.Linv);
+    w.Q_seen = Q;
+    w.R_seen = R;
+    w.weights_valid = true;
+  }
+  w.A = A;
+  w.B = B;
+  w.W.noalias() = w.Linv * w.B.transpose();  // W = L^-1 B^T, so G = B R^-1 B^T = W^T W
+  return CareStatus::kOk;
+}
+
+template <int N, int M>
+void evaluate(Workspace<N, M>& w) noexcept {
+  w.AtX.noalias() = w.A.transpose() * w.Xc;
+  w.V.noalias() = w.W * w.Xc;
+  w.XGX.noalias() = w.V.transpose() * w.V;
+  w.Res = w.AtX + w.AtX.transpose() - w.XGX + w.Q;  // eq. 26/27 residual
+  w.Kc.noalias() = w.Linv.transpose() * w.V;  // K = L^-T V = R^-1 B^T X
+  w.denominator = 2.0 * w.AtX.norm() + w.XGX.norm() + w.Q.norm();
+  const double num = w.Res.norm();
+  w.residual = w.denominator > 0.0 ? num / w.denominator : (num == 0.0 ? 0.0 : kInf);
+  if (!std::isfinite(w.residual)) w.residual = kInf;
+}
+
+namespace {
+
+// PSD test of a computed X (not of the weights, which linalg/definiteness.hpp checks): the
+// smallest pivot of a pivoted LDL^T factorization >= -tolerance * max |S(i,i)|.
+template <int N, int M>
+bool positive_semidefinite(Workspace<N, M>& w, const typename Workspace<N, M>::MatA& S,
+                           double tolerance) noexcept {
+  w.ldlt.compute(S);
+  if (w.ldlt.info() != Eigen::Success) return false;
+  const double scale = S.diagonal().cwiseAbs().maxCoeff();
+  return w.ldlt.vectorD().minCoeff() >= -tolerance * scale;
+}
+
+}  // namespace
+
+template <int N, int M>
+bool stability_certified(const Workspace<N, M>& w, const CareOptions& o,
+                         const typename Workspace<N, M>::MatA& Ac,
+                         const typename Workspace<N, M>::MatA& X,
+                         const typename Workspace<N, M>::MatA& negLyap) noexcept {
+  // Lyapunov: X > 0 and -(Ac^T X + X Ac) >= tau I give, for every eigenpair (lambda, v),
+  // 2 Re(lambda) v^* X v <= -tau |v|^2, so max Re(lambda) <= -tau / (2 ||X||_2), which is
+  // <= -stability_margin ||Ac||_F for the tau below; the 64 eps terms cover rounding in negLyap
+  // and in the Cholesky factorizations. The certificate proves X > 0 as well.
+  const double nX = X.norm();
+  if (!(nX > 0.0)) return false;
+  const double tau = 2.0 * o.stability_margin * Ac.norm() * nX +
+                     64.0 * kEps * std::max(w.denominator, negLyap.norm());
+  return both_positive_definite<N>(negLyap, tau, X, 64.0 * kEps * nX);
+}
+
+template <int N, int M>
+bool eigenvalues_stable(Workspace<N, M>& w, const CareOptions& o,
+                        const typename Workspace<N, M>::MatA& Ac) noexcept {
+  w.schur_n.compute(Ac, false);
+  if (w.schur_n.info() != Eigen::Success) return false;
+  Eigen::Matrix<double, N, 1> re;
+  schur_real_parts<N>(w.schur_n.matrixT(), re);
+  return re.maxCoeff() < -o.stability_margin * Ac.norm();
+}
+
+template <int N, int M>
+CareStatus check_candidate(Workspace<N, M>& w, const CareOptions& o) noexcept {
+  if (!w.Xc.allFinite() || !std::isfinite(w.residual)) return CareStatus::kNoConvergence;
+  if (w.residual > o.residual_tolerance) return CareStatus::kResidualTooLarge;
+  w.Ac = w.A;
+  w.Ac.noalias() -= w.B * w.Kc;
+  w.T1 = 2.0 * w.XGX - w.AtX - w.AtX.transpose();  // -(Ac^T X + X Ac)
+  if (stability_certified(w, o, w.Ac, w.Xc, w.T1)) return CareStatus::kOk;
+  if (!positive_semidefinite(w, w.Xc, o.psd_tolerance)) {
+    return CareStatus::kNotPositiveSemidefinite;
+  }
+  return eigenvalues_stable(w, o, w.Ac) ? CareStatus::kOk : CareStatus::kNotStabilizing;
+}
+
+template <int N, int M>
+CareStatus run_method(Workspace<N, M>& w, const CareOptions& o, CareReport& rep,
+                      CareMethod method) noexcept {
+  CareStatus st = CareStatus::kOk;
+  int iterations = 0;
+  int newton = 0;
+  switch (method) {
+    case CareMethod::kNewtonKleinman:
+      rep.warm_started = true;
+      st = run_newton(w, o, rep, true, iterations);
+      break;
+    case CareMethod::kSign:
+      st = run_sign(w, o, iterations);
+      if (st == CareStatus::kOk) st = run_newton(w, o, rep, false, newton);
+      break;
+    case CareMethod::kDoubling:
+      st = run_doubling(w, o, iterations);
+      if (st == CareStatus::kOk) st = run_newton(w, o, rep, false, newton);
+      break;
+    case CareMethod::kAuto:
+      st = CareStatus::kNoConvergence;  // not a single method
+      break;
+  }
+  if (st == CareStatus::kOk) st = check_candidate(w, o);
+  rep.method = method;
+  rep.iterations = iterations;
+  rep.newton_steps = newton;
+  rep.residual = w.residual;
+  return st;
+}
+
+template CareStatus validate_inputs<6, 3>(Workspace<6, 3>&, const CareOptions&, CareReport&,
+                                          const Mat6&, const Mat63&, const Mat6&,
+                                          const Mat3&) noexcept;
+template void evaluate<6, 3>(Workspace<6, 3>&) noexcept;
+template bool stability_certified<6, 3>(const Workspace<6, 3>&, const CareOptions&, const Mat6&,
+                                        const Mat6&, const Mat6&) noexcept;
+template bool eigenvalues_stable<6, 3>(Workspace<6, 3>&, const CareOptions&,
+                                       const Mat6&) noexcept;
+template CareStatus check_candidate<6, 3>(Workspace<6, 3>&, const CareOptions&) noexcept;
+template CareStatus run_method<6, 3>(Workspace<6, 3>&, const CareOptions&, CareReport&,
+                                     CareMethod) noexcept;
+
+}  // namespace care_impl
+
+// --------------------------------------------------------------------------------------------
+// CareSolverT
+
+template <int N, int M>
+CareSolverT<N, M>::CareSolverT(const CareOptions& options) : options_(options) {
+  options_.validate();
+  w_.A.setZero();
+  w_.Q.setZero();
+  w_.B.setZero();
+  w_.R.setIdentity();
+  w_.Linv.setIdentity();
+  w_.Rchol.compute(w_.R);
+  w_.W.setZero();
+  w_.G.setZero();
+  w_.H.setZero();
+  w_.Q_seen.setZero();
+  w_.R_seen.setZero();
+  w_.Xc.setZero();
+  w_.X_prev.setZero();
+  w_.X_prev2.setZero();
+  w_.AtX.setZero();
+  w_.XGX.setZero();
+  w_.Res.setZero();
+  w_.Ac.setZero();
+  w_.D.setZero();
+  w_.T1.setZero();
+  w_.T2.setZero();
+  w_.T3.setZero();
+  w_.V.setZero();
+  w_.Kc.setZero();
+  w_.Z.setZero();
+  w_.Zinv.setZero();
+  w_.E.setZero();
+  w_.Gk.setZero();
+  w_.Hk.setZero();
+  w_.X.setZero();
+  w_.K.setZero();
+}
+
+template <int N, int M>
+void CareSolverT<N, M>::set_options(const CareOptions& options) {
+  options.validate();
+  options_ = options;
+}
+
+template <int N, int M>
+void CareSolverT<N, M>::reset() noexcept {
+  w_.factor_valid = false;
+  w_.factor_stale = false;
+  w_.consecutive_ok = 0;
+  w_.X.setZero();
+  w_.K.setZero();
+  w_.has_solution = false;
+  report_ = CareReport();
+}
+
+template <int N, int M>
+CareStatus CareSolverT<N, M>::solve(const MatA& A, const MatB& B, const MatA& Q,
+                                    const MatR& R) noexcept {
+  report_ = CareReport();
+  w_.dichotomy = false;
+  CareStatus st = care_impl::validate_inputs(w_, options_, report_, A, B, Q, R);
+  if (st == CareStatus::kOk) {
+    const CareMethod other =
+        options_.primary == CareMethod::kSign ? CareMethod::kDoubling : CareMethod::kSign;
+    switch (options_.method) {
+      case CareMethod::kNewtonKleinman:
+        st = w_.has_solution ? care_impl::run_method(w_, options_, report_, CareMethod::kNewtonKleinman) : CareStatus::kNoWarmStart;
+        break;
+      case CareMethod::kSign:
+      case CareMethod::kDoubling:
+        st = care_impl::run_method(w_, options_, report_, options_.method);
+        break;
+      case CareMethod::kAuto: {
+        // Warm Newton-Kleinman, then the primary cold method, then the other one.
+        const CareMethod order[3] = {CareMethod::kNewtonKleinman, options_.primary, other};
+        CareStatus cold_failure = CareStatus::kNoConvergence;
+        for (int i = (options_.warm_start && w_.has_solution) ? 0 : 1; i < 3; ++i) {
+          st = care_impl::run_method(w_, options_, report_, order[i]);
+          if (st == CareStatus::kOk) break;
+          if (i == 1) cold_failure = st;
+          if (!report_.fell_back) report_.first_failure = st;
+          report_.fell_back = true;
+        }
+        if (st != CareStatus::kOk) st = cold_failure;
+        break;
+      }
+    }
+    if (st == CareStatus::kOk) {
+      w_.X_prev2 = w_.X_prev;
+      w_.X_prev = w_.X;
+      w_.consecutive_ok = std::min(w_.consecutive_ok + 1, 3);
+      w_.X = w_.Xc;
+      w_.K = w_.Kc;
+      w_.has_solution = true;
+    } else if (!is_input_error(st) && st != CareStatus::kNoWarmStart) {
+      st = care_impl::diagnose(w_, st);
+    }
+  }
+  if (st != CareStatus::kOk) w_.consecutive_ok = 0;  // extrapolate across successes only
+  report_.status = st;
+  report_.message = to_string(st);
+  return st;
+}
+
+template class CareSolverT<6, 3>;
+
+}  // namespace vpflip
