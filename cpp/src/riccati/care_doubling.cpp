@@ -22,13 +22,9 @@ CareStatus run_doubling(Workspace<N, M>& w, const CareOptions& o, int& iteration
   //   E+ = E (I + G H)^-1 E, G+ = G + E (I + G H)^-1 G E^T, H+ = H + E^T H (I + G H)^-1 E,
   // H_k -> X and E_k -> 0 quadratically unless the Hamiltonian has imaginary-axis eigenvalues.
   iterations = 0;
-  w.G.noalias() = w.W.transpose() * w.W;
   // gamma: geometric mean of the Hamiltonian eigenvalue moduli, |det H|^(1/2N), which
   // balances the Cayley factors of the fastest and slowest closed-loop modes.
-  w.Z.template topLeftCorner<N, N>() = -w.Q;
-  w.Z.template topRightCorner<N, N>() = -w.A.transpose();
-  w.Z.template bottomLeftCorner<N, N>() = -w.A;
-  w.Z.template bottomRightCorner<N, N>() = w.G;  // J H: same determinant as H
+  build_jh(w);  // J H: same determinant as H
   const bool det_ok = w.lu_2n.compute(w.Z);
   const double logdet = det_ok ? w.lu_2n.log_abs_det() : 0.0;
   double gamma = det_ok ? std::exp(logdet / (2 * N)) : 1.0;

@@ -76,6 +76,18 @@ double norm1(const Eigen::MatrixBase<Derived>& m) {
   return m.cwiseAbs().colwise().sum().maxCoeff();
 }
 
+// w.G = B R^-1 B^T = W^T W and w.Z = J H = [[-Q, -A^T], [-A, G]] (J = [[0, I], [-I, 0]]): the
+// symmetric form of the Hamiltonian, with the same determinant as H. The start of the sign and
+// doubling iterations.
+template <int N, int M>
+void build_jh(Workspace<N, M>& w) noexcept {
+  w.G.noalias() = w.W.transpose() * w.W;
+  w.Z.template topLeftCorner<N, N>() = -w.Q;
+  w.Z.template topRightCorner<N, N>() = -w.A.transpose();
+  w.Z.template bottomLeftCorner<N, N>() = -w.A;
+  w.Z.template bottomRightCorner<N, N>() = w.G;
+}
+
 // --- care_solver.cpp ---------------------------------------------------------------------
 
 /// Checks A, B (finite) and Q, R (linalg/definiteness.hpp) and copies them into w; the weights

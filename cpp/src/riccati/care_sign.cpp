@@ -22,11 +22,7 @@ CareStatus run_sign(Workspace<N, M>& w, const CareOptions& o, int& iterations) n
   // W <- (W / c + c J W^-1 J) / 2 with the determinant scaling c = |det W|^(1/2N) while far
   // from convergence (Byers 1987; Kenney & Laub 1995).
   iterations = 0;
-  w.G.noalias() = w.W.transpose() * w.W;
-  w.Z.template topLeftCorner<N, N>() = -w.Q;
-  w.Z.template topRightCorner<N, N>() = -w.A.transpose();
-  w.Z.template bottomLeftCorner<N, N>() = -w.A;
-  w.Z.template bottomRightCorner<N, N>() = w.G;
+  build_jh(w);  // W = J H
   bool scale = true;
   bool converged = false;
   double previous = kInf;

@@ -61,6 +61,14 @@ bool first_non_finite(const Eigen::MatrixBase<Derived>& m, int& row, int& col, d
   return false;
 }
 
+// The report of a rejected weight: the worst entry (asymmetry) or the smallest eigenvalue.
+void report_weight(CareReport& rep, const char* quantity, const DefinitenessCheck& check) {
+  rep.quantity = quantity;
+  rep.row = check.row;
+  rep.col = check.col;
+  rep.value = check.value;
+}
+
 }  // namespace
 
 template <int N, int M>
@@ -98,19 +106,13 @@ CareStatus validate_inputs(Workspace<N, M>& w, const CareOptions& o, CareReport&
     const DefinitenessCheck r_check =
         check_symmetric_definite<M>(R, o.symmetry_tolerance, o.psd_tolerance);
     if (!r_check.satisfies(Definiteness::kPositiveDefinite)) {
-      rep.quantity = "R";
-      rep.row = r_check.row;
-      rep.col = r_check.col;
-      rep.value = r_check.value;
+      report_weight(rep, "R", r_check);
       return CareStatus::kRNotPositiveDefinite;
     }
     const DefinitenessCheck q_check =
         check_symmetric_definite<N>(Q, o.symmetry_tolerance, o.psd_tolerance);
     if (!q_check.satisfies(Definiteness::kPositiveSemidefinite)) {
-      rep.quantity = "Q";
-      rep.row = q_check.row;
-      rep.col = q_check.col;
-      rep.value = q_check.value;
+      report_weight(rep, "Q", q_check);
       return CareStatus::kQNotPositiveSemidefinite;
     }
     // Asymmetry within symmetry_tolerance is symmetrized away.

@@ -18,17 +18,7 @@
 
 namespace {
 
-using vpflip::CareMethod;
-using vpflip::CareOptions;
-using vpflip::CareSolver;
-using vpflip::CareStatus;
-using vpflip::Mat3;
-using vpflip::Mat36;
-using vpflip::Mat6;
-using vpflip::Mat63;
-using vpflip::Vec3;
-using vpflip::Vec6;
-using namespace vpflip::test_support;
+using namespace vpflip::test_support;  // fixtures and the names they use
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 

@@ -14,6 +14,18 @@
 
 namespace vpflip::test_support {
 
+// The names the CARE tests use unqualified.
+using vpflip::CareMethod;
+using vpflip::CareOptions;
+using vpflip::CareSolver;
+using vpflip::CareStatus;
+using vpflip::Mat3;
+using vpflip::Mat36;
+using vpflip::Mat6;
+using vpflip::Mat63;
+using vpflip::Vec3;
+using vpflip::Vec6;
+
 
 struct Problem {
   Mat6 A;
