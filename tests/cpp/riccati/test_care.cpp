@@ -222,11 +222,12 @@ TEST(Care, NonStabilizingWarmStartFallsBackToColdMethod) {
   EXPECT_LE(residual_long_double(p2, s.X()), 1e-12);
 }
 TEST(Care, RankOnePsdWeightCCTransposeIsSolved) {
-  // Q = c c^T with c = (3, 2) on the first two positions (rank 1, not diagonal), embedded in a
-  // 6x6 controllable problem: x1'' = 0.5 x2 + u1, x2'' = -0.25 x1 + u2 (unstable, and observed
-  // through c^T x: y = 3 x1 + 2 x2 and y'' determine x1 and x2), x3'' = -x3 - x3' + u3 (stable,
-  // unweighted: detectable). A pivoted LDL^T test of Q used to reject it (its second pivot is
-  // 4 - 36/9 = 0 up to rounding); the eigenvalue test of linalg/definiteness.hpp accepts it.
+  // Q = c c^T (rank 1, not diagonal) embedded in a 6x6 controllable problem:
+  // x1'' = 0.5 x2 + u1, x2'' = -0.25 x1 + u2 (unstable, observed through c^T x: y and y''
+  // determine x1 and x2), x3'' = -x3 - x3' + u3 (stable: detectable whatever Q weights there).
+  // c = (3, 2): the weight of the issue. c = (0.1, 0.3, 0.7): the former pivoted LDL^T test of Q
+  // rejected it (Eigen's LDLT reports a numerical issue on its rounding-level pivots); the
+  // eigenvalue test of linalg/definiteness.hpp accepts both.
   Mat6 A = Mat6::Zero();
   A.topRightCorner<3, 3>().setIdentity();
   A(3, 1) = 0.5;
@@ -235,40 +236,38 @@ TEST(Care, RankOnePsdWeightCCTransposeIsSolved) {
   A(5, 5) = -1.0;
   Mat63 B = Mat63::Zero();
   B.bottomRows<3>().setIdentity();
-  Vec6 c = Vec6::Zero();
-  c(0) = 3.0;
-  c(1) = 2.0;
-  const Mat6 Q = c * c.transpose();
   const Mat3 R = Mat3::Identity();
-  const Problem p{A, B, Q, R};
-  for (CareMethod m : {CareMethod::kAuto, CareMethod::kSign, CareMethod::kDoubling}) {
-    CareSolver s(with_method(m));
-    ASSERT_EQ(s.solve(A, B, Q, R), CareStatus::kOk) << vpflip::to_string(m) << ": "
-                                                    << s.report().message;
-    EXPECT_LE(residual_long_double(p, s.X()), 1e-12) << vpflip::to_string(m);
-    EXPECT_LT(max_closed_loop_real_part(p, s.K()), 0.0) << vpflip::to_string(m);
-    EXPECT_GE(min_eigenvalue(s.X()), -1e-12 * s.X().norm());
+  for (const Vec6& c : {(Vec6() << 3.0, 2.0, 0, 0, 0, 0).finished(),
+                        (Vec6() << 0.1, 0.3, 0.7, 0, 0, 0).finished()}) {
+    const Mat6 Q = c * c.transpose();
+    const Problem p{A, B, Q, R};
+    for (CareMethod m : {CareMethod::kAuto, CareMethod::kSign, CareMethod::kDoubling}) {
+      CareSolver s(with_method(m));
+      ASSERT_EQ(s.solve(A, B, Q, R), CareStatus::kOk)
+          << vpflip::to_string(m) << " c = " << c.transpose() << ": " << s.report().message;
+      EXPECT_LE(residual_long_double(p, s.X()), 1e-12) << vpflip::to_string(m);
+      EXPECT_LT(max_closed_loop_real_part(p, s.K()), 0.0) << vpflip::to_string(m);
+      EXPECT_GE(min_eigenvalue(s.X()), -1e-12 * s.X().norm());
+    }
+    // Independent check: the stable invariant subspace [U1; U2] of the Hamiltonian
+    // H = [[A, -G], [-Q, -A^T]] (eigenvectors of its 6 eigenvalues with Re < 0) gives
+    // X = U2 U1^-1.
+    Eigen::Matrix<double, 12, 12> H;
+    H << A, -B * R.inverse() * B.transpose(), -Q, -A.transpose();
+    const Eigen::EigenSolver<Eigen::Matrix<double, 12, 12>> es(H);
+    Eigen::Matrix<std::complex<double>, 12, 6> U;
+    int k = 0;
+    for (int i = 0; i < 12; ++i) {
+      if (es.eigenvalues()(i).real() < 0.0 && k < 6) U.col(k++) = es.eigenvectors().col(i);
+    }
+    ASSERT_EQ(k, 6);
+    const Eigen::Matrix<std::complex<double>, 6, 6> Xc =
+        U.bottomRows<6>() * U.topRows<6>().inverse();
+    const Mat6 Xref = Xc.real();
+    EXPECT_LT(Xc.imag().norm(), 1e-9 * Xref.norm());
+    EXPECT_LE(rel_diff(vpflip::care(A, B, Q, R), Xref), 1e-9) << "c = " << c.transpose();
   }
-  // Independent check: the stable invariant subspace of the Hamiltonian H = [[A, -G], [-Q, -A^T]]
-  // (complex Schur form via Eigen's EigenSolver) gives X = U2 U1^-1.
-  Eigen::Matrix<double, 12, 12> H;
-  H << A, -B * R.inverse() * B.transpose(), -Q, -A.transpose();
-  const Eigen::EigenSolver<Eigen::Matrix<double, 12, 12>> es(H);
-  Eigen::Matrix<std::complex<double>, 12, 6> U;
-  int k = 0;
-  for (int i = 0; i < 12; ++i) {
-    if (es.eigenvalues()(i).real() < 0.0) U.col(k++) = es.eigenvectors().col(i);
-  }
-  ASSERT_EQ(k, 6);
-  const Eigen::Matrix<std::complex<double>, 6, 6> Xc =
-      U.bottomRows<6>() * U.topRows<6>().inverse();
-  const Mat6 Xref = Xc.real();
-  EXPECT_LT(Xc.imag().norm(), 1e-9 * Xref.norm());
-  const Mat6 X = vpflip::care(A, B, Q, R);
-  EXPECT_LE(rel_diff(X, Xref), 1e-9);
 }
-
-// --- zero heap allocation ------------------------------------------------------------------
 
 // --- zero heap allocation ------------------------------------------------------------------
 

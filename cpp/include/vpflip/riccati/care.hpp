@@ -160,7 +160,8 @@ class CareSolverT {
   /// Throws InvalidArgument when options are out of range (the only place that can throw).
   explicit CareSolverT(const CareOptions& options = CareOptions());
 
-  /// Solves eq. 26/27 for (A, B, Q, R); Q symmetric PSD, R symmetric PD (asymmetry within
+  /// Solves eq. 26/27 for (A, B, Q, R); Q symmetric PSD, R symmetric PD, as decided by
+  /// linalg/definiteness.hpp with symmetry_tolerance and psd_tolerance (asymmetry within
   /// symmetry_tolerance is symmetrized away). Returns the status (also in report()).
   /// On success X() and K() hold the new solution; on failure they keep the last good one.
   /// No heap allocation, no exceptions.
