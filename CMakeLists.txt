@@ -28,7 +28,7 @@ find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvodes)
 # Sources by library: everything under cpp/src is vpflip::control except what needs CVODES or
 # belongs to simulation (the DRE sweep and its SUNDIALS kernels, plants, the simulator).
 file(GLOB_RECURSE VPFLIP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
-set(VPFLIP_CORE_ONLY "/cpp/src/(dre\\.cpp|riccati/(dre_|sundials_)[^/]*\\.cpp|plant/.*|sim/.*|control/sddre_sweep\\.cpp)$")
+set(VPFLIP_CORE_ONLY "/cpp/src/(riccati/(dre_(problem|rhs|cvodes|rk4|sweep)|sundials_fast_ops)\\.cpp|plant/.*|sim/.*|control/sddre_sweep\\.cpp)$")
 set(VPFLIP_CONTROL_SOURCES ${VPFLIP_SOURCES})
 list(FILTER VPFLIP_CONTROL_SOURCES EXCLUDE REGEX "${VPFLIP_CORE_ONLY}")
 set(VPFLIP_CORE_SOURCES ${VPFLIP_SOURCES})
