@@ -106,3 +106,19 @@ static void BM_RegulationRun6s(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_RegulationRun6s)->Arg(0)->Arg(1)->ArgNames({"gpgv"})->Unit(benchmark::kMillisecond);
+
+// The same 6 s geometric run as BM_RegulationRun6s/gpgv:0, metrics only (SimConfig::record_log
+// false): the log is neither allocated nor written, so the difference is the logging's cost.
+static void BM_RegulationRun6sMetricsOnly(benchmark::State& state) {
+  const auto p = QuadrotorParams::paper();
+  const auto c = control::RegulationConfig::paper();
+  sim::SimConfig cfg;
+  cfg.plant = sim::PlantModel::kPaperEq7;
+  cfg.record_log = false;
+  for (auto _ : state) {
+    auto r = sim::run_regulation(p, sim::RegulationController::kGeometric, c, AllocatorOptions{}, cfg);
+    if (!r.ok) state.SkipWithError(r.message.c_str());
+    benchmark::DoNotOptimize(r.metrics.final_position_error);
+  }
+}
+BENCHMARK(BM_RegulationRun6sMetricsOnly)->Unit(benchmark::kMillisecond);
