@@ -16,7 +16,7 @@ INSTALL_PREFIX := $(BUILD)/install
 CONSUMER_BUILD := $(BUILD)/consumer
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench benchmarks clean \
+.PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench benchmarks bench-compare clean \
         stubs docs gallery
 
 # Every target with one line each: the "## " comment after its name.
@@ -87,9 +87,22 @@ bench: deps  ## build (Release) and run the Google Benchmark suite
 
 # BENCHMARKS.md from one command (bench/write_benchmarks.py): builds the benchmarks (Release) in
 # the same folder as `make bench`, runs vpflip_bench, vpflip_latency, the TPBVP solves and
-# bench/compare.py, and writes every figure with its target and the machine it ran on.
+# bench/compare.py, and writes every figure with its target and the machine it ran on (and the
+# before/after section when build/benchmarks/revisions.json is there: make bench-compare).
 benchmarks: install  ## measure every figure and rewrite BENCHMARKS.md
 	$(PY) bench/write_benchmarks.py --build-dir $(BUILD)/bench --jobs $(JOBS)
+
+# The redesign must not make performance worse: bench/compare_revisions.py builds BENCH_BASE (the
+# commit before it) and the working tree in build/revisions/ (folders of their own, incremental),
+# measures the same figures at both, interleaved, then BENCHMARKS.md is rewritten with them
+# (the section "Before and after the closed-loop redesign").
+BENCH_BASE ?= 5d963e6
+BENCH_REPEATS ?= 9
+REVISIONS_JSON := $(BUILD)/benchmarks/revisions.json
+bench-compare: install  ## measure the figures at the base commit and the working tree side by side, rewrite BENCHMARKS.md
+	$(PY) bench/compare_revisions.py --base $(BENCH_BASE) --repeats $(BENCH_REPEATS) --jobs $(JOBS) \
+	  --json $(REVISIONS_JSON)
+	$(PY) bench/write_benchmarks.py --build-dir $(BUILD)/bench --jobs $(JOBS) --revisions-json $(REVISIONS_JSON)
 
 clean:  ## remove build/, .venv/ and out/
 	rm -rf $(BUILD) $(VENV) out

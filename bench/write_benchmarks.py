@@ -15,10 +15,15 @@ What it runs, in order (all from the repository root, nothing typed by hand):
   5. ``python bench/compare.py --json``: vpflip next to its NumPy/SciPy peer. Whatever figures it
      writes are read generically (every leaf of its "timings" and "agreement"); when the script is
      missing or fails, BENCHMARKS.md says so and the rest is still written;
+  6. with --compare-revisions BASE: ``python bench/compare_revisions.py --base BASE --json
+     build/benchmarks/revisions.json`` (the same figures at BASE and at the working tree, side by
+     side; two builds of their own, several minutes each); without it, a revisions.json already
+     there (from `make bench-compare`) is read as it is (--no-revisions: neither);
 then writes BENCHMARKS.md: one table of every figure with the targets, the agreement table, the
-machine (CPU model, cores, OS, compiler, Eigen/SUNDIALS/Google Benchmark versions, date) and the
-command. No filesystem path is ever written into it (checked before writing). The raw outputs
-are kept in build/benchmarks/ for inspection.
+machine (CPU model, cores, OS, compiler, Eigen/SUNDIALS/Google Benchmark versions, date), the
+section "Before and after the closed-loop redesign" when there is a comparison (rendered by
+bench/revisions_section.py) and the command. No filesystem path is ever written into it (checked
+before writing). The raw outputs are kept in build/benchmarks/ for inspection.
 
 --quick: a smoke run (tiny repetitions, 2000 latency steps, compare.py --quick); the file then
 says in its first lines that its figures are not representative.
@@ -34,6 +39,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy (DESIGN.md); 
 import argparse  # noqa: E402
 import datetime as _dt  # noqa: E402
 import glob  # noqa: E402
+import importlib.util  # noqa: E402
 import json  # noqa: E402
 import math  # noqa: E402
 import platform  # noqa: E402
@@ -77,10 +83,15 @@ BENCH_LABELS = {
     "BM_GpgvControlStep": "GPGV control step + allocation (the same path)",
     "BM_Allocation": "allocation alone (eqs. 8-21)",
     "BM_RegulationRun6s/gpgv:0": "6 s regulation run, geometric (eq. 7 plant, 6000 steps)",
+    "BM_RegulationRun6sMetricsOnly": "6 s regulation run, geometric, metrics only (record_log false)",
     "BM_RegulationRun6s/gpgv:1": "6 s regulation run, GPGV (eq. 6 plant, 6000 steps)",
     "BM_DreSweepsBoth": "both backward DRE sweeps (translation + attitude, CVODES)",
     "BM_TrackingRun3s": "3 s SDDRE tracking run (forward loop)",
 }
+#: A figure without a target that is read against another (shown as a ratio in its label).
+METRICS_ONLY_BESIDE = {"BM_RegulationRun6sMetricsOnly": "BM_RegulationRun6s/gpgv:0"}
+
+
 def plain_label(r: dict[str, str]) -> str:
     """A short name for a row that carries one of the issue's targets."""
     g, f = r["group"], r["figure"]
@@ -193,6 +204,11 @@ def google_benchmarks(exe: Path, quick: bool, raw: Path) -> tuple[list[dict[str,
         if name not in medians or entry["aggregate"]:
             medians[name] = entry
     ordered = [{"name": n, **v} for n, v in medians.items()]
+    for name, partner in METRICS_ONLY_BESIDE.items():  # right below the figure it is read against
+        names = [b["name"] for b in ordered]
+        if name in names and partner in names:
+            moved = ordered.pop(names.index(name))
+            ordered.insert([b["name"] for b in ordered].index(partner) + 1, moved)
     return ordered, data.get("context", {})
 
 
@@ -262,6 +278,38 @@ def compare(quick: bool, raw: Path) -> tuple[dict[str, Any] | None, str]:
         return json.loads(out.read_text()), ""
     except json.JSONDecodeError as e:
         return None, f"bench/compare.py wrote a JSON file that does not parse ({e.msg}): no peer figures."
+
+
+def revisions(args: argparse.Namespace) -> dict[str, Any] | None:
+    """The before/after comparison: bench/compare_revisions.py run now (--compare-revisions), or
+    the JSON a previous run left (make bench-compare), or None when there is none."""
+    if args.no_revisions:
+        return None
+    path = ROOT / args.revisions_json
+    if args.compare_revisions:
+        cmd = [sys.executable, "bench/compare_revisions.py", "--base", args.compare_revisions,
+               "--jobs", str(args.jobs), "--json", args.revisions_json]
+        cmd += ["--quick"] if args.quick else ["--repeats", str(args.revisions_repeats)]
+        print("+", " ".join(["python", *cmd[1:]]), flush=True)
+        # Not captured: its builds take minutes, and it prints its progress and its table.
+        r = subprocess.run(cmd, cwd=ROOT)
+        if r.returncode != 0:
+            raise SystemExit(f"write_benchmarks: bench/compare_revisions.py --base {args.compare_revisions} "
+                             f"exited with status {r.returncode} (its message is above)")
+    elif not path.is_file():
+        return None
+    return _load_bench_module("revisions_section").load(path)
+
+
+def _load_bench_module(name: str):
+    """A module of bench/ by file name (bench/ is not a package)."""
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.spec_from_file_location(name, Path(__file__).resolve().parent / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[name] = mod
+    spec.loader.exec_module(mod)
+    return mod
 
 
 # ---------------------------------------------------------------------------------------------
@@ -483,7 +531,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--latency-steps", type=int, default=100000)
     ap.add_argument("--no-build", action="store_true", help="use the executables already built")
     ap.add_argument("--quick", action="store_true", help="smoke run: figures not representative")
+    ap.add_argument("--revisions-json", default="build/benchmarks/revisions.json",
+                    help="bench/compare_revisions.py's JSON, relative to the repository: rendered as the "
+                         "section \"Before and after the closed-loop redesign\" when it exists")
+    ap.add_argument("--compare-revisions", metavar="BASE",
+                    help="run bench/compare_revisions.py --base BASE first (two builds; minutes)")
+    ap.add_argument("--revisions-repeats", type=int, default=9,
+                    help="interleaved repeats for --compare-revisions (default 9)")
+    ap.add_argument("--no-revisions", action="store_true", help="leave the before/after section out")
     args = ap.parse_args(argv)
+    if args.compare_revisions and args.no_revisions:
+        ap.error("--compare-revisions and --no-revisions exclude each other")
 
     build_dir = (ROOT / args.build_dir).resolve()
     raw = ROOT / "build" / ("benchmarks-quick" if args.quick else "benchmarks")  # raw outputs (scratch)
@@ -504,6 +562,7 @@ def main(argv: list[str] | None = None) -> int:
     print("+ TPBVP solves (vpflip.solve_flip_trajectory)", flush=True)
     tp = tpbvp_solve(2 if args.quick else 7)
     cmp_res, cmp_note = compare(args.quick, raw)
+    rev_res = revisions(args)
 
     rows: list[dict[str, str]] = []
     for c, d in lat.items():
@@ -539,6 +598,9 @@ def main(argv: list[str] | None = None) -> int:
             continue
         target = BENCH_TARGETS.get(name)
         reps = f"median of {b['repetitions']}" if b["aggregate"] else "1 run"
+        beside = next((o for o in benches if o["name"] == METRICS_ONLY_BESIDE.get(name) and "real_s" in o), None)
+        if beside is not None:  # the metrics-only run is read against the logged one
+            reps += f"; {b['real_s'] / beside['real_s']:.3f}x the logged run"
         rows.append(row("Google Benchmark", f"{label} (`{name}`, {reps}; cpu {fmt_time(b['cpu_s'])})",
                         fmt_time(b["real_s"]), fmt_target(target, "time"), met(b["real_s"], target)))
     rows.append(row("TPBVP (section 4)", f"vpflip.solve_flip_trajectory, derivation cached (median of "
@@ -585,13 +647,20 @@ def main(argv: list[str] | None = None) -> int:
                   "The peer is the same computation in NumPy/SciPy (bench/peer.py); these differences "
                   "show that the timings above compare the same thing.", ""]
         lines += table(agreement, with_targets=False)
+    if rev_res is not None:
+        lines += _load_bench_module("revisions_section").render(rev_res)
     lines += ["", "## Machine", ""]
     lines += [f"- {k}: {v}" for k, v in machine(build_dir, context, load_start)]
     lines += ["", "## Regenerate", "", "```", COMMAND, "```", "",
               "It builds the benchmarks (Release), runs `vpflip_bench --benchmark_format=json`, "
               f"`vpflip_latency --json` ({args.latency_steps if not args.quick else steps} steps per "
               "controller), the TPBVP solves and `python bench/compare.py --json`, then rewrites this "
-              f"file. This run took {time.perf_counter() - t_start:.0f} s.", ""]
+              f"file. This run took {time.perf_counter() - t_start:.0f} s."]
+    if rev_res is not None:
+        lines += ["", "The section \"Before and after the closed-loop redesign\" comes from "
+                  "bench/compare_revisions.py (its own command is quoted there); `make bench-compare` "
+                  "measures it again and rewrites this file with it."]
+    lines += [""]
     text = "\n".join(lines)
     check_no_paths(text)
     out = ROOT / args.out
