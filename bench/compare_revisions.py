@@ -23,7 +23,8 @@ this shared machine hit both alike):
       overhead) over its calls;
   (f) figures only one revision has (the head's BM_RegulationRun6sMetricsOnly and
       simulate(..., record_log=False)), listed next to the figure they compare with.
-Ratio = head / base; a figure more than 5 % worse (ratio > 1.05) is marked.
+Ratio = head / base of the medians; a figure more than 5 % worse (ratio > 1.05) is marked. Beside
+it, the median of each repeat's own head / base ("paired": the two ran back to back).
 --json OUT: every figure (base and head medians, the ratio, each repeat's values, the unit), the
 machine (CPU, cores, load averages at the start and the end), the base sha, the head's
 `git describe --always --dirty`, and how long the builds and the measurement took.
@@ -303,9 +304,14 @@ def summarise(values: dict[str, dict[str, list[float]]], repeats: int) -> list[d
         if med["base"] is None and med["head"] is None:
             continue
         ratio = med["head"] / med["base"] if med["base"] and med["head"] is not None else None
+        # Each repeat's head / base: the two ran next to each other, so a load change between
+        # repeats (this machine's is bimodal) cancels; shown beside the ratio of the medians.
+        paired = ([h / b for h, b in zip(v["head"], v["base"])] if v["base"] and v["head"] else [])
         entry: dict[str, Any] = {
             "key": f.key, "label": f.label, "unit": f.unit, "benchmark": f.bench,
             "base_median": med["base"], "head_median": med["head"], "ratio_head_over_base": ratio,
+            "ratio_paired_median": statistics.median(paired) if paired else None,
+            "ratio_paired_range": [min(paired), max(paired)] if paired else None,
             "repeats": {label: len(xs) for label, xs in v.items()},
             "base_values": v["base"], "head_values": v["head"],
             "worse_than_limit": ratio is not None and ratio > LIMIT_RATIO}
@@ -328,19 +334,22 @@ def fmt(v: float | None) -> str:
 
 def print_table(res: dict[str, Any]) -> None:
     print()
-    print(f"base {res['base']['sha'][:7]} ({res['base']['rev']}) vs head {res['head']['describe']}, "
+    base = res["base"]
+    named = f" ({base['rev']})" if base["rev"] != base["sha"][:7] else ""
+    print(f"base {base['sha'][:7]}{named} vs head {res['head']['describe']}, "
           f"median of {res['config']['repeats']} interleaved repeats, {res['machine']['cpu_model']}, "
           f"load {res['machine']['load_average_start'][0]:.2f} -> {res['machine']['load_average_end'][0]:.2f}")
     w = max(len(f["label"]) for f in res["figures"])
-    print(f"  {'figure':{w}s} {'unit':>4s} {'base':>10s} {'head':>10s} {'head/base':>10s}")
+    print(f"  {'figure':{w}s} {'unit':>4s} {'base':>10s} {'head':>10s} {'head/base':>10s} {'paired':>7s}")
     for f in res["figures"]:
-        ratio = f["ratio_head_over_base"]
+        ratio, paired = f["ratio_head_over_base"], f["ratio_paired_median"]
         shown = f"{ratio:.3f}" if ratio is not None else "n/a"
+        shown += f" {paired:7.3f}" if paired is not None else f" {'':7s}"
         note = "  WORSE than 5 %" if f["worse_than_limit"] else ""
         if f.get("next_to") and f.get("ratio_head_over_next_to") is not None:
             note += f"  ({f['ratio_head_over_next_to']:.3f}x {f['next_to']}, head)"
         print(f"  {f['label']:{w}s} {f['unit']:>4s} {fmt(f['base_median']):>10s} {fmt(f['head_median']):>10s} "
-              f"{shown:>10s}{note}")
+              f"{shown:>18s}{note}")
 
 
 def command_line(argv: list[str]) -> str:

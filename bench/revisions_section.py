@@ -66,13 +66,14 @@ def render(res: dict[str, Any]) -> list[str]:
              f"{cfg.get('simulate_calls_per_process', '?')} calls of "
              "`vpflip.simulate(\"regulation-geometric\")` each, the overhead being the call's time "
              "less its C++ loop's (`metrics[\"wall_time_s\"]`). "
-             f"Ratio = head / base; a figure more than {(limit - 1) * 100:.0f} % worse is marked "
-             "**worse**. Rows without a base value exist only at the head; they stand beside the "
+             f"Ratio = head / base of the medians; a figure more than {(limit - 1) * 100:.0f} % worse is "
+             "marked **worse**. \"Paired\" is the median (and range) of each repeat's own head / base, "
+             "the two having run back to back: it cancels load changes between repeats. Rows without a base value exist only at the head; they stand beside the "
              "figure they compare with."]
     if cfg.get("quick"):
         lines += ["", "**Quick smoke run (`--quick`): these figures are not representative.**"]
-    lines += ["", f"| figure | base `{base['sha'][:7]}` | head | head / base | within {(limit - 1) * 100:.0f} % |",
-              "| --- | --- | --- | --- | --- |"]
+    lines += ["", f"| figure | base `{base['sha'][:7]}` | head | head / base | paired | within "
+              f"{(limit - 1) * 100:.0f} % |", "| --- | --- | --- | --- | --- | --- |"]
     for f in figures:
         ratio = f["ratio_head_over_base"]
         if ratio is None:
@@ -80,12 +81,16 @@ def render(res: dict[str, Any]) -> list[str]:
         else:
             shown = f"{ratio:.3f}"
             verdict = "**worse**" if f["worse_than_limit"] else "yes"
+        paired = f.get("ratio_paired_median")
+        spread = f.get("ratio_paired_range")
+        paired_shown = "" if paired is None else f"{paired:.3f}" + (
+            f" ({spread[0]:.2f} to {spread[1]:.2f})" if spread else "")
         label = f["label"] + (f" (`{f['benchmark']}`)" if f.get("benchmark") else "")
         if f.get("next_to") in by_key and f.get("ratio_head_over_next_to") is not None:
             label += f"; {f['ratio_head_over_next_to']:.3f}x the row \"{by_key[f['next_to']]['label']}\" (head)"
         at_base = _value(f["base_median"], f["unit"]) if f["base_median"] is not None else "(head only)"
         lines.append(f"| {label} | {at_base} | {_value(f['head_median'], f['unit'])} "
-                     f"| {shown} | {verdict} |")
+                     f"| {shown} | {paired_shown} | {verdict} |")
     compared = [f for f in figures if f["ratio_head_over_base"] is not None]
     lines += ["", f"{len(compared) - len(worse)} of {len(compared)} figures within {(limit - 1) * 100:.0f} %"
               + (f"; worse: {', '.join(f['label'] for f in worse)}." if worse else ".")]

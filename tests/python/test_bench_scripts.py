@@ -88,7 +88,8 @@ def test_revisions_section_marks_worse_figures():
                        "load_average_start": [1.0, 1.0, 1.0], "load_average_end": [2.0, 2.0, 2.0]},
            "figures": [
                {**fig, "key": "a", "label": "the fine one", "base_median": 10.0, "head_median": 10.4,
-                "ratio_head_over_base": 1.04, "worse_than_limit": False},
+                "ratio_head_over_base": 1.04, "worse_than_limit": False, "ratio_paired_median": 1.03,
+                "ratio_paired_range": [1.01, 1.06]},
                {**fig, "key": "b", "label": "the slow one", "base_median": 10.0, "head_median": 11.0,
                 "ratio_head_over_base": 1.10, "worse_than_limit": True},
                {**fig, "key": "c", "label": "head only", "base_median": None, "head_median": 9.0,
@@ -97,7 +98,7 @@ def test_revisions_section_marks_worse_figures():
     text = "\n".join(_bench_module("revisions_section").render(res))
     assert "## Before and after the closed-loop redesign" in text
     assert "`python bench/compare_revisions.py --repeats 5`" in text and "`5d963e6`" in text
-    assert "| the slow one | 10 ms | 11 ms | 1.100 | **worse** |" in text
-    assert "| the fine one | 10 ms | 10.4 ms | 1.040 | yes |" in text
+    assert "| the slow one | 10 ms | 11 ms | 1.100 |  | **worse** |" in text
+    assert "| the fine one | 10 ms | 10.4 ms | 1.040 | 1.030 (1.01 to 1.06) | yes |" in text
     assert "0.865x the row \"the fine one\"" in text
     assert "1 of 2 figures within 5 %; worse: the slow one." in text
