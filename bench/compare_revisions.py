@@ -160,7 +160,11 @@ def tool(name: str) -> str:
 
 def base_source(rev: str) -> Revision:
     """The base's worktree build/revisions/src-<sha7>, added detached at rev when missing."""
-    sha = git("rev-parse", "--verify", "--quiet", f"{rev}^{{commit}}")
+    found = subprocess.run(["git", "rev-parse", "--verify", "--quiet", f"{rev}^{{commit}}"], cwd=ROOT,
+                           capture_output=True, text=True)
+    if found.returncode != 0:
+        raise SystemExit(f"compare_revisions: --base {rev!r} names no commit of this repository")
+    sha = found.stdout.strip()
     src = WORK / f"src-{sha[:7]}"
     if (src / ".git").exists():
         at = git("rev-parse", "HEAD", cwd=src)
