@@ -99,16 +99,6 @@ TrackingWeights default_weights(DreSubsystem sub) {
                                         : TrackingWeights::translation_paper();
 }
 
-void set_kwargs(py::object self, const py::kwargs& kw, const char* type_name) {
-  for (auto item : kw) {
-    const std::string key = py::str(item.first);
-    if (!py::hasattr(self, key.c_str()) || key.rfind("_", 0) == 0) {
-      throw py::value_error(std::string(type_name) + " has no option '" + key + "'");
-    }
-    self.attr(key.c_str()) = item.second;
-  }
-}
-
 }  // namespace
 
 void bind_dre(py::module_& m) {
@@ -181,56 +171,16 @@ void bind_dre(py::module_& m) {
       .def("__len__", &ReferenceTrajectory::size);
 
   // --- weights and options -----------------------------------------------------------------
-  py::class_<TrackingWeights>(m, "TrackingWeights",
-                              "Output weights Q, R, F (3 x 3) of one subsystem (section 5).")
-      .def(py::init([](const py::object& Q, const py::object& R, const py::object& F) {
-             TrackingWeights w;
-             if (!Q.is_none()) w.Q = to_fixed<3, 3>(Q, "Q");
-             if (!R.is_none()) w.R = to_fixed<3, 3>(R, "R");
-             if (!F.is_none()) w.F = to_fixed<3, 3>(F, "F");
-             w.validate("weights");
-             return w;
-           }),
-           "Q"_a = py::none(), "R"_a = py::none(), "F"_a = py::none(),
-           "Identity where not given; validated (Q, R SPD, F PSD).")
+  bind_fields<TrackingWeights>(m, "TrackingWeights",
+                               "Output weights Q, R, F (3 x 3) of one subsystem (section 5); identity by default.")
       .def_static("translation_paper", &TrackingWeights::translation_paper,
                   "Section 6-1: Q_t = 10000 I, R_t = 0.1 I, F_t = I.")
       .def_static("attitude_paper", &TrackingWeights::attitude_paper,
                   "Section 6-1: Q_o = 1000 I, R_o = 0.1 I, F_o = I.")
-      .def("validate", &TrackingWeights::validate, "which"_a = "weights")
-      .def_property(
-          "Q", [](const TrackingWeights& w) { return to_numpy(w.Q); },
-          [](TrackingWeights& w, const py::object& v) { w.Q = to_fixed<3, 3>(v, "Q"); })
-      .def_property(
-          "R", [](const TrackingWeights& w) { return to_numpy(w.R); },
-          [](TrackingWeights& w, const py::object& v) { w.R = to_fixed<3, 3>(v, "R"); })
-      .def_property(
-          "F", [](const TrackingWeights& w) { return to_numpy(w.F); },
-          [](TrackingWeights& w, const py::object& v) { w.F = to_fixed<3, 3>(v, "F"); });
+      .def("validate", &TrackingWeights::validate, "which"_a = "weights");
 
-  py::class_<DreOptions>(m, "DreOptions", "Options of the backward sweep (dre.hpp).")
-      .def(py::init([](py::kwargs kw) {
-             DreOptions o;
-             py::object self = py::cast(o);
-             set_kwargs(self, kw, "DreOptions");
-             DreOptions out = self.cast<DreOptions>();
-             out.validate();
-             return out;
-           }),
-           "Defaults, overridden by keyword arguments, then validated.")
-      .def("validate", &DreOptions::validate)
-      .def_readwrite("method", &DreOptions::method)
-      .def_readwrite("rtol", &DreOptions::rtol, "CVODES relative tolerance")
-      .def_readwrite("atol", &DreOptions::atol, "CVODES absolute tolerance (units of K, s)")
-      .def_readwrite("analytic_jacobian", &DreOptions::analytic_jacobian)
-      .def_readwrite("storage", &DreOptions::storage)
-      .def_readwrite("linear_solver", &DreOptions::linear_solver)
-      .def_readwrite("optimized_vector_ops", &DreOptions::optimized_vector_ops)
-      .def_readwrite("max_step", &DreOptions::max_step, "[s]; 0 = unlimited")
-      .def_readwrite("max_steps", &DreOptions::max_steps)
-      .def_readwrite("rk4_step", &DreOptions::rk4_step, "[s]")
-      .def_readwrite("t_initial", &DreOptions::t_initial, "[s]; NaN = the reference's")
-      .def_readwrite("t_final", &DreOptions::t_final, "[s]; NaN = the reference's (must match)");
+  bind_fields<DreOptions>(m, "DreOptions", "Options of the backward sweep (riccati/dre.hpp).")
+      .def("validate", &DreOptions::validate);
 
   // --- schedule and sweeps -------------------------------------------------------------------
   py::class_<GainSchedule>(m, "GainSchedule",

@@ -1,5 +1,6 @@
 // Bindings of the Riccati solvers (riccati.hpp). Thin: conversions and names only.
 #include "convert.hpp"
+#include "fields.hpp"
 
 #include <vpflip/riccati.hpp>
 
@@ -48,59 +49,8 @@ void bind_riccati(py::module_& m) {
   m.def("care_status_message", [](CareStatus s) { return std::string(to_string(s)); },
         py::arg("status"), "Static text of a CareStatus.");
 
-  py::class_<CareOptions>(m, "CareOptions", "Tuning of the CARE solver (see riccati.hpp).")
-      .def(py::init([](CareMethod method, CareMethod primary, bool warm_start,
-                       bool reuse_factorization, bool extrapolate_warm_start,
-                       double residual_tolerance, double refine_tolerance,
-                       double polish_tolerance, double stability_margin,
-                       double symmetry_tolerance, double psd_tolerance, int max_newton_steps,
-                       int max_sign_iterations, int max_doubling_iterations) {
-             CareOptions o;
-             o.method = method;
-             o.primary = primary;
-             o.warm_start = warm_start;
-             o.reuse_factorization = reuse_factorization;
-             o.extrapolate_warm_start = extrapolate_warm_start;
-             o.residual_tolerance = residual_tolerance;
-             o.refine_tolerance = refine_tolerance;
-             o.polish_tolerance = polish_tolerance;
-             o.stability_margin = stability_margin;
-             o.symmetry_tolerance = symmetry_tolerance;
-             o.psd_tolerance = psd_tolerance;
-             o.max_newton_steps = max_newton_steps;
-             o.max_sign_iterations = max_sign_iterations;
-             o.max_doubling_iterations = max_doubling_iterations;
-             o.validate();
-             return o;
-           }),
-           py::kw_only(), py::arg("method") = CareOptions().method,
-           py::arg("primary") = CareOptions().primary,
-           py::arg("warm_start") = CareOptions().warm_start,
-           py::arg("reuse_factorization") = CareOptions().reuse_factorization,
-           py::arg("extrapolate_warm_start") = CareOptions().extrapolate_warm_start,
-           py::arg("residual_tolerance") = CareOptions().residual_tolerance,
-           py::arg("refine_tolerance") = CareOptions().refine_tolerance,
-           py::arg("polish_tolerance") = CareOptions().polish_tolerance,
-           py::arg("stability_margin") = CareOptions().stability_margin,
-           py::arg("symmetry_tolerance") = CareOptions().symmetry_tolerance,
-           py::arg("psd_tolerance") = CareOptions().psd_tolerance,
-           py::arg("max_newton_steps") = CareOptions().max_newton_steps,
-           py::arg("max_sign_iterations") = CareOptions().max_sign_iterations,
-           py::arg("max_doubling_iterations") = CareOptions().max_doubling_iterations)
-      .def_readonly("method", &CareOptions::method)
-      .def_readonly("primary", &CareOptions::primary)
-      .def_readonly("warm_start", &CareOptions::warm_start)
-      .def_readonly("reuse_factorization", &CareOptions::reuse_factorization)
-      .def_readonly("extrapolate_warm_start", &CareOptions::extrapolate_warm_start)
-      .def_readonly("residual_tolerance", &CareOptions::residual_tolerance)
-      .def_readonly("refine_tolerance", &CareOptions::refine_tolerance)
-      .def_readonly("polish_tolerance", &CareOptions::polish_tolerance)
-      .def_readonly("stability_margin", &CareOptions::stability_margin)
-      .def_readonly("symmetry_tolerance", &CareOptions::symmetry_tolerance)
-      .def_readonly("psd_tolerance", &CareOptions::psd_tolerance)
-      .def_readonly("max_newton_steps", &CareOptions::max_newton_steps)
-      .def_readonly("max_sign_iterations", &CareOptions::max_sign_iterations)
-      .def_readonly("max_doubling_iterations", &CareOptions::max_doubling_iterations);
+  bind_fields<CareOptions>(m, "CareOptions", "Tuning of the CARE solver (riccati/care.hpp).")
+      .def("validate", &CareOptions::validate, "Raise ValueError naming the first bad option.");
 
   py::class_<CareReport>(m, "CareReport", "What the last CARE solve did.")
       .def_readonly("status", &CareReport::status)

@@ -1,38 +1,13 @@
 #include <vpflip/control/attitude_sdre.hpp>
-#include <vpflip/errors.hpp>
+#include <vpflip/linalg/definiteness.hpp>
 #include <vpflip/model/euler.hpp>
 #include <vpflip/model/sdc.hpp>
 
-#include <Eigen/Eigenvalues>
-#include <cmath>
-#include <string>
-
 namespace vpflip::control {
 
-namespace {
-
-template <int N>
-void require_symmetric_psd(const char* name, const Eigen::Matrix<double, N, N>& M, bool strict) {
-  require_finite(name, M);
-  const double asym = (M - M.transpose()).norm();
-  if (asym > 1e-12 * (1.0 + M.norm())) {
-    throw InvalidArgument(std::string(name) + " must be symmetric, got ||M - M^T|| = " +
-                          detail::format_value(asym) + " for " + detail::format_matrix(M));
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> es(M, Eigen::EigenvaluesOnly);
-  const double lmin = es.eigenvalues().minCoeff();
-  if (strict ? !(lmin > 0.0) : !(lmin >= -1e-12 * (1.0 + M.norm()))) {
-    throw InvalidArgument(std::string(name) + (strict ? " must be positive definite" : " must be positive semi-definite") +
-                          ", got smallest eigenvalue " + detail::format_value(lmin) + " for " +
-                          detail::format_matrix(M));
-  }
-}
-
-}  // namespace
-
 void validate_weights(const char* q_name, const Mat6& Q, const char* r_name, const Mat3& R) {
-  require_symmetric_psd<6>(q_name, Q, false);
-  require_symmetric_psd<3>(r_name, R, true);
+  require_symmetric_definite<6>(q_name, Q, Definiteness::kPositiveSemidefinite);
+  require_symmetric_definite<3>(r_name, R, Definiteness::kPositiveDefinite);
 }
 
 AttitudeSdre::AttitudeSdre(const QuadrotorParams& params, const AttitudeSdreConfig& config)

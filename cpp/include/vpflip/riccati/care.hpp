@@ -110,6 +110,25 @@ struct CareOptions {
 
   /// Throws InvalidArgument naming the first option out of range.
   void validate() const;
+
+  /// Every option as f(name, member pointer, doc): the one list the bindings use.
+  template <class F>
+  static void fields(F&& f) {
+    f("method", &CareOptions::method, "auto (warm Newton-Kleinman, then cold with fallbacks) or one method");
+    f("primary", &CareOptions::primary, "the cold method of auto (doubling or sign)");
+    f("warm_start", &CareOptions::warm_start, "auto: start Newton-Kleinman from the previous solution");
+    f("reuse_factorization", &CareOptions::reuse_factorization, "warm solves reuse the Lyapunov LU");
+    f("extrapolate_warm_start", &CareOptions::extrapolate_warm_start, "warm starts extrapolated in time");
+    f("residual_tolerance", &CareOptions::residual_tolerance, "accept a relative residual up to this [-]");
+    f("refine_tolerance", &CareOptions::refine_tolerance, "warm Newton stops at this residual [-]");
+    f("polish_tolerance", &CareOptions::polish_tolerance, "cold results are polished to this residual [-]");
+    f("stability_margin", &CareOptions::stability_margin, "max Re eig(A - B K) < -margin ||A - B K|| [-]");
+    f("symmetry_tolerance", &CareOptions::symmetry_tolerance, "relative asymmetry accepted in Q and R [-]");
+    f("psd_tolerance", &CareOptions::psd_tolerance, "relative eigenvalue tolerance of Q >= 0 and R > 0 [-]");
+    f("max_newton_steps", &CareOptions::max_newton_steps, "warm Newton-Kleinman step budget");
+    f("max_sign_iterations", &CareOptions::max_sign_iterations, "sign-function iteration budget");
+    f("max_doubling_iterations", &CareOptions::max_doubling_iterations, "doubling iteration budget");
+  }
 };
 
 /// What the last solve did. Plain data; message points to static text.

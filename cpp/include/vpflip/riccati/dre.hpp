@@ -133,6 +133,23 @@ struct DreOptions {
 
   /// Throws InvalidArgument naming the first option out of range.
   void validate() const;
+
+  /// Every option as f(name, member pointer, doc): the one list the bindings use.
+  template <class F>
+  static void fields(F&& f) {
+    f("method", &DreOptions::method, "CVODES BDF or fixed-step RK4");
+    f("rtol", &DreOptions::rtol, "CVODES relative tolerance [-]");
+    f("atol", &DreOptions::atol, "CVODES absolute tolerance (units of K, s)");
+    f("analytic_jacobian", &DreOptions::analytic_jacobian, "false: CVODES's difference quotients");
+    f("storage", &DreOptions::storage, "K as 21 upper-triangle entries or all 36");
+    f("linear_solver", &DreOptions::linear_solver, "the LU of CVODES's Newton iteration");
+    f("optimized_vector_ops", &DreOptions::optimized_vector_ops, "vpflip's serial N_Vector kernels");
+    f("max_step", &DreOptions::max_step, "CVODES largest step [s]; 0 = unlimited");
+    f("max_steps", &DreOptions::max_steps, "steps allowed for the whole sweep");
+    f("rk4_step", &DreOptions::rk4_step, "RK4 step [s]");
+    f("t_initial", &DreOptions::t_initial, "[s]; NaN = the reference's");
+    f("t_final", &DreOptions::t_final, "[s]; NaN = the reference's (must match)");
+  }
 };
 
 /// Eqs. 48-51 integrated backward over the horizon of `problem` (or options.t_initial/t_final).

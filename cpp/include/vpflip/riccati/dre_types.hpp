@@ -33,6 +33,14 @@ struct TrackingWeights {
   /// (F = 0 drops the final cost; eq. 50 then gives K(t_f) = 0). The tolerance policy is that
   /// of linalg/definiteness.hpp with its default kDefinitenessTolerance.
   void validate(const char* which = "weights") const;
+
+  /// Every field as f(name, member pointer, doc).
+  template <class F>
+  static void fields(F&& f) {
+    f("Q", &TrackingWeights::Q, "error weight (3 x 3), symmetric positive definite");
+    f("R", &TrackingWeights::R, "input weight (3 x 3), symmetric positive definite");
+    f("F", &TrackingWeights::F, "final-error weight (3 x 3), symmetric positive semi-definite");
+  }
 };
 
 /// Which subsystem of section 5 a problem or schedule belongs to.
