@@ -3,6 +3,9 @@
 // identity (straddling the 1e-4 series branch of exp/log), at random points and near pi
 // (pi - 1e-9, pi - 1e-6, pi - 1e-3 and exactly pi about random axes). The references are
 // written from the literature (Rodrigues, Lee 2012, paper section 3), not from so3.cpp.
+#include "error_text.hpp"
+#include "numbers.hpp"
+
 #include <gtest/gtest.h>
 #include <vpflip/errors.hpp>
 #include <vpflip/so3.hpp>
@@ -20,9 +23,10 @@ using vpflip::InvalidArgument;
 using vpflip::Mat3;
 using vpflip::Vec3;
 
-namespace {
+using vpflip::test_support::error_of;
+using vpflip::test_support::kPi;
 
-constexpr double kPi = 3.14159265358979323846;
+namespace {
 
 Vec3 random_unit(std::mt19937& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
@@ -388,18 +392,6 @@ TEST(So3LieStep, LieStepStaysOnSO3OverAMillionStepsAtVaryingRate) { run_million_
 // ---------------------------------------------------------------------------------------
 // Bad input: InvalidArgument naming the quantity and its value
 // ---------------------------------------------------------------------------------------
-
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InvalidArgument& e) {
-    return e.what();
-  }
-  return "<no InvalidArgument thrown>";
-}
-
-#define EXPECT_HAS(msg, sub) EXPECT_NE((msg).find(sub), std::string::npos) << (msg)
 
 TEST(So3BadInput, NonRotationIsRejectedWithItsDefect) {
   const Mat3 reflection = Vec3(1, 1, -1).asDiagonal();

@@ -1,7 +1,10 @@
 #pragma once
 // Shared fixtures of the reference, DRE sweep, gain schedule and tracker tests: a smooth analytic
-// flip (FlipPath) sampled into a ReferenceTrajectory, the message of a throwing call, and the
-// sweep fixture (the paper's parameters along a 301-sample flip).
+// flip (FlipPath) sampled into a ReferenceTrajectory, the message of a throwing call (from
+// error_text.hpp), and the sweep fixture (the paper's parameters along a 301-sample flip).
+
+#include "error_text.hpp"
+#include "numbers.hpp"
 
 #include <vpflip/params.hpp>
 #include <vpflip/reference.hpp>
@@ -11,12 +14,8 @@
 
 #include <Eigen/Core>
 #include <cmath>
-#include <exception>
-#include <string>
 
 namespace vpflip::test_support {
-
-constexpr double kPi = 3.141592653589793;
 
 // Quintic smooth step on [0, 1] and its first two derivatives (per unit tau).
 inline double smooth(double u) { return u * u * u * (10.0 + u * (-15.0 + 6.0 * u)); }
@@ -73,17 +72,6 @@ inline ReferenceTrajectory sample(const FlipPath& path, int n, bool exact_deriva
   }
   return exact_derivatives ? ReferenceTrajectory(t, X, Xd) : ReferenceTrajectory(t, X);
 }
-
-template <typename F>
-inline std::string error_message(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no exception)";
-}
-
 
 class DreSweep : public ::testing::Test {
  protected:

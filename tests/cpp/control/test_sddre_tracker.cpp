@@ -32,12 +32,8 @@ using control::sweep_sddre_tracker;
 // The tracker
 // ---------------------------------------------------------------------------------------------
 
-class DreTracker : public ::testing::Test {
- protected:
-  QuadrotorParams params = QuadrotorParams::paper();
-  FlipPath path;
-  ReferenceTrajectory ref = sample(path, 301);
-};
+// The sweep fixture of support/flip_path.hpp (the paper's parameters along a 301-sample flip).
+class DreTracker : public DreSweep {};
 
 TEST_F(DreTracker, UpdateIsEq44ForBothPartsAndEq40ForTheThrust) {
   const SddreTracker tr = sweep_sddre_tracker(params, ref);
