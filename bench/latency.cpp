@@ -1,6 +1,6 @@
 // vpflip_latency: latency of the regulation control step (controller update + allocation) in a
 // 1 kHz closed loop flying the paper's flip (vpflip/latency.hpp), with the heap allocations made
-// inside the step calls counted by the replaced allocator of tests/cpp/support/src/heap_counter.cpp.
+// inside the step calls counted by the replaced allocator of support/src/heap_counter.cpp.
 //
 //   vpflip_latency [--steps N] [--warmup N] [--controller geometric|gpgv] [--paced]
 //                  [--json FILE] [--require-zero-allocations] [--no-baseline]

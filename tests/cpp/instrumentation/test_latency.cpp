@@ -1,4 +1,4 @@
-// The control-loop latency harness (vpflip/latency.hpp). No timing is asserted: only that the
+// The control-loop latency harness (vpflip/support/latency.hpp). No timing is asserted: only that the
 // statistics are consistent, the step allocates nothing and bad input is rejected by name.
 #include <gtest/gtest.h>
 #include <vpflip/errors.hpp>
