@@ -306,6 +306,27 @@ CROSS_CHECKS: tuple[CrossCheck, ...] = (
                lambda s: s["flip"]["t2"] <= s["simulation"]["t_final"],
                lambda s: f"flip.t2 = {s['flip']['t2']} must be <= simulation.t_final = "
                          f"{s['simulation']['t_final']} (the flip must end inside the run)"),
+    CrossCheck("`sensing.delay_steps` control periods fit in the run", lambda s: s["sensing"]["delay_steps"] > 0,
+               lambda s: s["sensing"]["delay_steps"] * (s["simulation"]["control_period"] or s["simulation"]["dt"])
+               < s["simulation"]["t_final"],
+               lambda s: f"sensing.delay_steps = {s['sensing']['delay_steps']} control periods of "
+                         f"{s['simulation']['control_period'] or s['simulation']['dt']} s is longer than the run "
+                         f"(simulation.t_final = {s['simulation']['t_final']} s)"),
+    CrossCheck("`actuator.alpha_min < actuator.alpha_max` when both are given", lambda s: s["actuator"]["alpha_min"]
+               is not None and s["actuator"]["alpha_max"] is not None,
+               lambda s: s["actuator"]["alpha_min"] < s["actuator"]["alpha_max"],
+               lambda s: f"actuator.alpha_min = {s['actuator']['alpha_min']} must be < actuator.alpha_max = "
+                         f"{s['actuator']['alpha_max']}"),
+    CrossCheck("`actuator.rate_limit` needs a servo: `actuator.time_constant > 0`", lambda s: s["actuator"]["rate_limit"] > 0,
+               lambda s: s["actuator"]["time_constant"] > 0,
+               lambda s: f"actuator.rate_limit = {s['actuator']['rate_limit']} needs actuator.time_constant > 0, got "
+                         f"{s['actuator']['time_constant']}"),
+    CrossCheck("`wind.turbulence` needs an airspeed: `wind.airspeed > 0` or a horizontal `wind.mean`",
+               lambda s: s["wind"]["turbulence"] != "none",
+               lambda s: s["wind"]["airspeed"] > 0 or math.hypot(*s["wind"]["mean"][:2]) > 0,
+               lambda s: f"wind.turbulence = {s['wind']['turbulence']!r} needs wind.airspeed > 0 (Taylor's "
+                         f"hypothesis) or a horizontal wind.mean, got airspeed {s['wind']['airspeed']} and mean "
+                         f"{s['wind']['mean']}"),
     CrossCheck("`vehicle.alpha_min < vehicle.alpha_max`", lambda s: True,
                lambda s: s["vehicle"]["alpha_min"] < s["vehicle"]["alpha_max"],
                lambda s: f"vehicle.alpha_min = {s['vehicle']['alpha_min']} must be < vehicle.alpha_max = "

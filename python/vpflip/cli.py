@@ -298,12 +298,24 @@ def _run_run(args: argparse.Namespace) -> int:
         with prog.bar(f"{s.name}: animation", 1) as bar:
             animate_runs(runs, Path(out) / "animation.gif", titles=titles, overwrite=args.force,
                          progress=bar)
+    _say(args, f"{s.name}: {verdict_line(m)}")
     _say(args, f"{s.name}: final position error {m['final_position_error_m'] * 1e3:.2f} mm, final euler "
          f"({', '.join(f'{v:.3f}' for v in m['final_euler_rad'])}) rad, saturated steps "
          f"{m['blade_saturation_fraction'] * 100:.2f} %, loop {m['wall_time_s'] * 1e3:.1f} ms")
     _say(args, f"  wrote {out}/metrics.json, trajectory.csv" + ("" if args.no_figures else ", figures/")
          + (", animation.gif" if args.animate else ""))
     return 0
+
+
+def verdict_line(m: dict[str, Any]) -> str:
+    """The maneuver verdict of a run's metrics in one line."""
+    def mark(ok: bool) -> str:
+        return "yes" if ok else "NO"
+
+    return (f"maneuver {'ok' if m['maneuver_ok'] else 'NOT ok'}: flip completed {mark(m['flip_completed'])} "
+            f"(turned {m['flip_angle_rad']:.3f} of {m['commanded_flip_rad']:.3f} rad, final attitude error "
+            f"{m['final_attitude_error_rad']:.3g} rad), settled {mark(m['settled'])}, lowest z "
+            f"{m['min_altitude_m']:.3f} m ({'above' if m['above_min_altitude'] else 'BELOW'} the floor)")
 
 
 def _print_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> None:

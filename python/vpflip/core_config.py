@@ -70,9 +70,47 @@ def build(s: Scenario) -> CoreConfig:
     x0[_core.StateIndex.PHI:_core.StateIndex.PSI + 1] = sim["initial_euler"]
     cfg.sim.x0 = x0
     cfg.sim.R0 = _core.so3.from_euler_zyx(*sim["initial_euler"])
+    _effects(s, cfg.sim)
     cfg.params.validate()
     cfg.allocator.validate()
     return cfg
+
+
+#: MIL-F-8785C's W20 (the wind 20 ft above ground) of its turbulence levels [m/s].
+W20_BY_TURBULENCE = {"light": 15 * 0.514444, "moderate": 30 * 0.514444, "severe": 45 * 0.514444}
+#: The unit axis of each flip axis name (inertial, at the start: R(0) = I).
+FLIP_AXES = {"roll": (1.0, 0.0, 0.0), "pitch": (0.0, 1.0, 0.0)}
+
+
+def maneuver(s: Scenario) -> tuple[float, tuple[float, float, float]]:
+    """The commanded rotation of a scenario: its angle [rad] and axis (the verdict's reference)."""
+    if s["scenario"]["kind"] == "tracking":
+        return float(s["trajectory"]["flip_angle"]), FLIP_AXES[s["trajectory"]["flip_axis"]]
+    f = s["flip"]
+    return (float(f["value"]) if f["enabled"] else 0.0), FLIP_AXES[f["axis"]]
+
+
+def _effects(s: Scenario, sim: _core.SimConfig) -> None:
+    """The derived effect keys: blade range, gusts, turbulence level, the fault, the maneuver axis."""
+    a = s["actuator"]
+    nan = float("nan")
+    sim.effects.actuator.alpha_min = nan if a["alpha_min"] is None else a["alpha_min"]
+    sim.effects.actuator.alpha_max = nan if a["alpha_max"] is None else a["alpha_max"]
+    w = s["wind"]
+    sim.effects.wind.gusts = [_core.Gust(t_start=g[0], duration=g[1], velocity=g[2:5]) for g in w["gusts"]]
+    turbulence = sim.effects.wind.turbulence
+    if w["turbulence"] in W20_BY_TURBULENCE:
+        level = _core.dryden_low_altitude(altitude=w["turbulence_altitude"], w20=W20_BY_TURBULENCE[w["turbulence"]])
+        turbulence.sigma, turbulence.length = level.sigma, level.length
+    elif w["turbulence"] == "custom":
+        turbulence.sigma, turbulence.length = w["turbulence_sigma"], w["turbulence_length"]
+    f = s["faults"]
+    if f["rotor"]:
+        sim.effects.faults.faults = [_core.RotorFault(rotor=f["rotor"], t_start=f["t_start"],
+                                                      thrust_loss=f["thrust_loss"], stuck=f["stuck"],
+                                                      stuck_alpha=f["stuck_alpha"])]
+    sim.maneuver_axis = maneuver(s)[1]
+    sim.effects.validate()
 
 
 def params_from_scenario(s: Scenario) -> _core.QuadrotorParams:

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from vpflip.core_config import maneuver
 from vpflip.scenario import Scenario
 
 __all__ = ["FIXED_READINGS", "FIXED_REGULATION_READINGS", "jsonable",
@@ -32,7 +33,8 @@ _REGULATION_READING_KEYS = ("q_t", "thrust_projection", "theta_des", "e_R_floor"
 #: errors and final_psi only for the runs they belong to.
 _CORE_KEYS = ("final_position_error_m", "final_position_m", "final_euler_rad", "max_abs_det_R_minus_1",
               "max_orthogonality_error", "blade_saturation_fraction", "peak_thrust_N", "min_thrust_N",
-              "peak_torque_Nm", "blade_sign_change_time_s", "riccati_failed_steps")
+              "peak_torque_Nm", "blade_sign_change_time_s", "riccati_failed_steps", "min_altitude_m",
+              "peak_blade_rate_rad_s", "flip_angle_rad", "flip_angle_max_rad", "final_attitude_error_rad")
 _TRACKING_KEYS = ("tracking_error_initial_m", "tracking_error_final_m", "tracking_error_max_m")
 
 
@@ -82,9 +84,34 @@ def run_metrics(s: Scenario, core: dict[str, Any], *, ok: bool, message: str,
     m["scenario"] = s.data
     if tracking:
         m.update({k: _plain(core[k]) for k in _TRACKING_KEYS})
+    m.update(verdict(s, m))
     m["ok"] = bool(ok)
     m["failure"] = message or None
     return m
+
+
+def verdict(s: Scenario, m: dict[str, Any]) -> dict[str, Any]:
+    """What happened to the vehicle (`ok` stays the run's integrity: a completed simulation of a
+    crash is ok with maneuver_ok false), with the thresholds of the scenario's [verdict] table:
+
+    - flip_completed: the body turned the commanded angle about the flip axis (within
+      attitude_tolerance, either way round: a pi flip to -pi is a flip) and ends within
+      attitude_tolerance of the desired attitude;
+    - settled: the final position error is under position_tolerance;
+    - min_altitude_m: the lowest z, which must stay above verdict.min_altitude;
+    - maneuver_ok: all of them.
+    """
+    v = s["verdict"]
+    angle, _ = maneuver(s)
+    tol = v["attitude_tolerance"]
+    turned, att_err = m["flip_angle_rad"], m["final_attitude_error_rad"]
+    flip_completed = (att_err is not None and math.isfinite(turned) and abs(abs(turned) - abs(angle)) <= tol
+                      and att_err <= tol)
+    err = m["final_position_error_m"]
+    settled = err is not None and err <= v["position_tolerance"]
+    above = m["min_altitude_m"] is not None and m["min_altitude_m"] >= v["min_altitude"]
+    return {"commanded_flip_rad": angle, "flip_completed": bool(flip_completed), "settled": bool(settled),
+            "above_min_altitude": bool(above), "maneuver_ok": bool(flip_completed and settled and above)}
 
 
 def _plain(v: Any) -> Any:
