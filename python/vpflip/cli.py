@@ -335,6 +335,7 @@ def _add_reproduce(sub: Any) -> None:
         "timings.",
         epilog=_examples("vpflip reproduce --out out/",
                          "vpflip reproduce --out out/paper --animate",
+                         "vpflip reproduce --out out/effects --effects",
                          "vpflip reproduce --out out/coarse --set simulation.dt=2e-3"),
         formatter_class=_Formatter)
     p.add_argument("--out", type=Path, default=None,
@@ -343,6 +344,9 @@ def _add_reproduce(sub: Any) -> None:
     p.add_argument("--animate", action="store_true",
                    help="also write the flight animations (GIF; MP4 too when ffmpeg is present)")
     p.add_argument("--no-figures", action="store_true", help="skip the figures (report without them)")
+    p.add_argument("--effects", action="store_true",
+                   help="also study the vehicle as it flies: the blade-servo lag swept for the three runs, a "
+                   "retuning at 35 ms and one run with every effect on (DIR/effects/, a report section)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="TABLE.KEY=VALUE",
                    help="override one key in every run (repeatable; the report says so)")
     p.set_defaults(handler=_run_reproduce)
@@ -358,7 +362,7 @@ def _run_reproduce(args: argparse.Namespace) -> int:
     overrides = dict(parse_set(o) for o in args.overrides)
     # reproduce() validates the scenarios, then refuses a non-empty --out, before anything runs
     rep = reproduce(out, force=args.force, figures=not args.no_figures, animate=args.animate,
-                    overrides=overrides or None, progress=_progress(args))
+                    overrides=overrides or None, progress=_progress(args), effects=args.effects)
     if not args.quiet:
         rows = [r[:5] for r in comparison_rows(rep.metrics)]
         _print_table(["run", "quantity", "paper", "vpflip", "verdict"], rows)

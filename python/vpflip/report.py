@@ -348,6 +348,7 @@ class Reproduction:
     runs: dict[str, Any]  # name -> RunResult
     timings: dict[str, dict[str, float]]  # name -> stage -> seconds
     files: dict[str, Path]
+    effects: Any = None  # the EffectsStudy of --effects
 
     @property
     def ok(self) -> bool:
@@ -374,7 +375,7 @@ def _machine() -> str:
 
 def reproduce(out: str | Path, *, force: bool = False, figures: bool = True, animate: bool = False,
               overrides: Optional[dict[str, Any]] = None, progress: Optional[Progress] = None,
-              runs: Sequence[str] = PAPER_RUNS) -> Reproduction:
+              runs: Sequence[str] = PAPER_RUNS, effects: bool = False) -> Reproduction:
     """Run the paper's runs into ``out/<run>/``, then write ``out/report.md`` and
     ``out/report.html``. ``overrides`` ('table.key' -> value) apply to every run (for quick
     checks, e.g. a coarser step); the report says so. A non-empty ``out`` is refused unless
@@ -442,8 +443,17 @@ def reproduce(out: str | Path, *, force: bool = False, figures: bool = True, ani
                 for p in animate_runs(rs, root / fname, titles=titles, overwrite=force, progress=bar):
                     files[p.name] = p
                 timings.setdefault("report", {})[f"animation {fname}"] = time.perf_counter() - t0
+    study = None
+    if effects:
+        from vpflip.effects_study import SERVO_TIME_CONSTANTS, run_effects_study
+
+        with prog.bar("effects: servo sweep", len(SERVO_TIME_CONSTANTS) * 3) as bar:
+            t0 = time.perf_counter()
+            study = run_effects_study(root / "effects", force=force, progress=bar)
+            timings.setdefault("report", {})["effects study"] = time.perf_counter() - t0
+        files.update(study.files)
     wall = time.perf_counter() - t_start
-    rep = Reproduction(out=root, runs=results, timings=timings, files=files)
+    rep = Reproduction(out=root, runs=results, timings=timings, files=files, effects=study)
     with prog.stage("report.md, report.html"):
         t0 = time.perf_counter()
         doc = _build(rep, version=__version__, overrides=overrides or {}, figures=figures, wall_s=wall)
@@ -512,6 +522,11 @@ def _build(rep: Reproduction, *, version: str, overrides: dict[str, Any], figure
         "integrates the Euler angles and R side by side, R with the Euler rates in place of body "
         "rates, so the two attitudes drift apart during the flip; the final roll compared with the "
         "paper is the Euler state, which is what its Fig. 13 plots.")
+
+    if rep.effects is not None:
+        from vpflip.effects_study import section
+
+        section(d, rep.effects, "effects")
 
     d.h(2, "Timings of each stage")
     trows = []
