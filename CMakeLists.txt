@@ -17,6 +17,15 @@ endif()
 option(VPFLIP_BUILD_PYTHON "Build the pybind11 module vpflip._core" OFF)
 option(VPFLIP_BUILD_TESTS "Build the GoogleTest suite" OFF)
 option(VPFLIP_BUILD_BENCH "Build the Google Benchmark suite" OFF)
+# Eigen's headers and templates dominate the compile time: precompile the headers once per
+# target, and compile the sources in batches (unity build: each Eigen instantiation once per
+# batch). Together they take a clean build from 16 to 6 CPU minutes here.
+option(VPFLIP_PCH "Precompile the heaviest headers (Eigen, GoogleTest, pybind11)" ON)
+option(VPFLIP_UNITY_BUILD "Compile the sources in batches of 8 (CMake's unity build)" ON)
+if(VPFLIP_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 if(SKBUILD)
   set(VPFLIP_BUILD_PYTHON ON)
 endif()
@@ -51,6 +60,10 @@ vpflip_library(vpflip_control control ${VPFLIP_CONTROL_SOURCES})
 target_link_libraries(vpflip_control PUBLIC Eigen3::Eigen)
 vpflip_library(vpflip_core core ${VPFLIP_CORE_SOURCES})
 target_link_libraries(vpflip_core PUBLIC vpflip_control SUNDIALS::cvodes)
+if(VPFLIP_PCH)
+  target_precompile_headers(vpflip_control PRIVATE <Eigen/Dense> <algorithm> <cmath> <sstream> <string>)
+  target_precompile_headers(vpflip_core REUSE_FROM vpflip_control)
+endif()
 
 # Test and benchmark helpers: the counting allocator and the latency harness (support/).
 add_subdirectory(support)
@@ -79,9 +92,19 @@ if(VPFLIP_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   # Debian's pybind11 2.10 breaks with NumPy 2: require PyPI's >= 3.
   find_package(pybind11 3.0 CONFIG REQUIRED)
+  # No link-time optimization of the module: the bindings are thin (the numerics are in the
+  # static core, compiled without it), and LTO made linking the slowest step of the build.
+  set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
   file(GLOB VPFLIP_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/bindings/*.cpp)
   pybind11_add_module(_core ${VPFLIP_BINDING_SOURCES})
   target_link_libraries(_core PRIVATE vpflip::core vpflip::latency)
+  # The bindings are argument conversion, never in a hot loop (a whole run is one call): -O1
+  # compiles them in about half the time of -O3 with no difference a call could measure.
+  target_compile_options(_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-O1>)
+  if(VPFLIP_PCH)
+    target_precompile_headers(_core PRIVATE <pybind11/pybind11.h> <pybind11/eigen.h> <pybind11/numpy.h>
+                              <pybind11/stl.h> <Eigen/Dense>)
+  endif()
   if(SKBUILD)
     install(TARGETS _core DESTINATION vpflip COMPONENT python)
     # The readings table ships with the package: the reproduction report quotes its "why".

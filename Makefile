@@ -16,7 +16,7 @@ INSTALL_PREFIX := $(BUILD)/install
 CONSUMER_BUILD := $(BUILD)/consumer
 export OPENBLAS_NUM_THREADS ?= 1
 
-.PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench benchmarks bench-compare clean \
+.PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench bench-smoke benchmarks bench-compare clean \
         stubs docs gallery
 
 # Every target with one line each: the "## " comment after its name.
@@ -43,16 +43,16 @@ $(VENV)/.ready: pyproject.toml requirements-dev.txt
 venv: $(VENV)/.ready  ## the virtual environment .venv with the pinned tools (requirements-dev.txt)
 
 # The core is compiled once: the wheel build (scikit-build-core, a persistent build folder)
-# builds the libraries, the module, the C++ tests and the benchmarks in $(CPP_BUILD); ctest and
+# builds the libraries, the module and the C++ tests in $(CPP_BUILD); ctest and
 # the consumer test use that same tree. flock serialises concurrent installs from parallel shells.
-install: deps venv  ## build everything once (libraries, module, C++ tests, benchmarks) and install the package
+install: deps venv  ## build everything once (libraries, module, C++ tests) and install the package
 	@mkdir -p $(BUILD)
 	flock $(BUILD)/.install.lock $(PIP) install -q --no-build-isolation --no-deps \
-	  -Cbuild-dir=$(CPP_BUILD) -Ccmake.define.VPFLIP_BUILD_TESTS=ON -Ccmake.define.VPFLIP_BUILD_BENCH=ON .
+	  -Cbuild-dir=$(CPP_BUILD) -Ccmake.define.VPFLIP_BUILD_TESTS=ON .
 
-cpp: install  ## the C++ libraries, tests and benchmarks (built by install)
+cpp: install  ## the C++ libraries and tests (built by install)
 
-cpp-test: cpp  ## the GoogleTest suite and the benchmark smoke tests (ctest)
+cpp-test: cpp  ## the GoogleTest suite (ctest)
 	cd $(CPP_BUILD) && ctest --output-on-failure -j $(JOBS)
 
 # Install the C++ package (component "cpp") from the same tree into a fresh prefix and build the
@@ -67,8 +67,8 @@ consumer-test: cpp  ## install the C++ package and build and run examples/cpp_co
 
 # Two workers: the suite's slow tests are independent processes' worth of work each.
 PYTEST_WORKERS ?= $(JOBS)
-py-test: install  ## the Python suite (pytest, $(PYTEST_WORKERS) workers)
-	MPLBACKEND=Agg $(PY) -m pytest -q -n $(PYTEST_WORKERS) tests/python
+py-test: install  ## the Python suite (pytest on every core; the benchmark smoke runs are in bench-smoke)
+	MPLBACKEND=Agg $(PY) -m pytest -q -n $(PYTEST_WORKERS) -m "not bench" tests/python
 
 test: cpp-test consumer-test py-test  ## install what is missing, then run every test (C++ and Python)
 	@echo "all tests passed"
@@ -79,6 +79,15 @@ DEMO_FLAGS ?=
 demo: install  ## install what is missing, then run the main job (vpflip reproduce --out out/ --animate)
 	MPLBACKEND=Agg $(VENV)/bin/vpflip reproduce --out out/ --animate $(DEMO_FLAGS)
 	@echo "open out/report.html (self-contained; report.md beside it, each run in out/<run>/)"
+
+# Every benchmark runs a few iterations, so none rots (no timing is asserted): the C++ suite, the
+# latency harness (with its zero-allocation check) and the Python benchmark scripts. CI runs it.
+bench-smoke: install  ## build the benchmarks and smoke-run every one (C++ and Python)
+	cmake -S . -B $(BUILD)/bench -G Ninja -DVPFLIP_BUILD_BENCH=ON -DCMAKE_BUILD_TYPE=Release
+	cmake --build $(BUILD)/bench -j $(JOBS)
+	$(BUILD)/bench/bench/vpflip_bench --benchmark_min_time=0.001 > /dev/null
+	$(BUILD)/bench/bench/vpflip_latency --steps 2000 --require-zero-allocations
+	VPFLIP_BENCH_BUILD=$(BUILD)/bench MPLBACKEND=Agg $(PY) -m pytest -q -n $(PYTEST_WORKERS) -m bench tests/python
 
 bench: deps  ## build (Release) and run the Google Benchmark suite
 	cmake -S . -B $(BUILD)/bench -G Ninja -DVPFLIP_BUILD_BENCH=ON -DCMAKE_BUILD_TYPE=Release

@@ -12,7 +12,7 @@ add_executable(vpflip_latency_tool latency.cpp)
 set_target_properties(vpflip_latency_tool PROPERTIES OUTPUT_NAME vpflip_latency)
 target_link_libraries(vpflip_latency_tool PRIVATE vpflip::latency vpflip_heap_counter)
 
-# Smoke tests: every benchmark runs a few iterations in the test command, so none rots.
+# Smoke tests: every benchmark runs a few iterations (make bench-smoke), so none rots.
 # No timing is asserted (timings belong in bench/, never in a test).
 if(VPFLIP_BUILD_TESTS)
   add_test(NAME BenchSmoke COMMAND vpflip_bench --benchmark_min_time=0.001)

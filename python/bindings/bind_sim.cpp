@@ -90,7 +90,12 @@ py::tuple log_fields() {
   sim::StepRecord::for_each_field(probe, [&](const sim::FieldInfo& f, const auto&) {
     py::list csv;
     for (int i = 0; i < f.csv_count; ++i) csv.append(f.csv_columns[i]);
+    const char* presence = f.presence == sim::FieldPresence::kTracking ? "tracking"
+                           : f.presence == sim::FieldPresence::kPlant  ? "plant"
+                           : f.presence == sim::FieldPresence::kSensing ? "sensing"
+                                                                        : "always";
     out.append(py::dict("name"_a = f.name, "cols"_a = f.cols, "dtype"_a = type_name(f.type),
+                        "presence"_a = presence,
                         "tracking_only"_a = f.presence == sim::FieldPresence::kTracking,
                         "doc"_a = f.doc, "csv_columns"_a = py::tuple(csv),
                         "csv_needs_attitude_plant"_a = f.csv_needs_attitude_plant));

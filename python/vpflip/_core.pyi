@@ -3,11 +3,12 @@
 vpflip compiled core (private; use the vpflip package).
 """
 from __future__ import annotations
+import collections.abc
 import enum
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AllocationMode', 'AllocationResult', 'AllocatorOptions', 'AttitudeInputMatrixReading', 'AttitudeIntegrator', 'CareMethod', 'CareOptions', 'CareReport', 'CareSolver', 'CareStatus', 'DreLinearSolver', 'DreMethod', 'DreOptions', 'DreStorage', 'DreSubsystem', 'EulerModel', 'FixedPointSolver', 'FlipAxis', 'GainSchedule', 'InvalidArgument', 'KLiftReading', 'LambdaGuard', 'LambdaStatus', 'PaperSO3Model', 'PlantModel', 'QuadrotorParams', 'ReferenceTrajectory', 'RegulationConfig', 'RegulationController', 'RigidBodyModel', 'STATE_DIM', 'STATE_NAMES', 'SddreTracker', 'SddreTrackerConfig', 'SddreTrackerOutput', 'SimConfig', 'SolverError', 'StateIndex', 'StatefulAllocator', 'ThetaDesReading', 'ThrustProjectionReading', 'TrackingWeights', 'TranslationDragReading', 'TranslationInputReading', 'VariablePitchAllocator', 'WRENCH_DIM', 'WRENCH_NAMES', 'WrenchIndex', 'YawLaw', 'attitude_sdc', 'care', 'care_relative_residual', 'care_status_message', 'control_step_latency', 'coriolis_matrix', 'euler_inertia_matrix', 'euler_rate_matrix', 'riccati_sweep', 'riccati_sweep_lti', 'run_regulation', 'run_tracking', 'so3', 'translation_sdc']
+__all__: list[str] = ['ActuatorConfig', 'AllocationMode', 'AllocationResult', 'AllocatorOptions', 'AttitudeInputMatrixReading', 'AttitudeIntegrator', 'AttitudeSdreConfig', 'CareMethod', 'CareOptions', 'CareReport', 'CareSolver', 'CareStatus', 'CtPrevSource', 'DesiredAttitudeConfig', 'DreLinearSolver', 'DreMethod', 'DreOptions', 'DreStorage', 'DreSubsystem', 'DrydenConfig', 'DrydenTurbulence', 'EffectsConfig', 'EulerModel', 'FaultConfig', 'FixedPointSolver', 'FlipAxis', 'FlipSchedule', 'GainSchedule', 'Gust', 'InvalidArgument', 'KLiftReading', 'LOG_FIELDS', 'LambdaGuard', 'LambdaStatus', 'MismatchConfig', 'PaperSO3Model', 'PlantModel', 'QuadrotorParams', 'ReferenceTrajectory', 'RegulationConfig', 'RegulationController', 'RigidBodyModel', 'RotorFault', 'STATE_DIM', 'STATE_NAMES', 'SddreTracker', 'SddreTrackerConfig', 'SddreTrackerOutput', 'SensingConfig', 'SimConfig', 'SolverError', 'StateIndex', 'StatefulAllocator', 'ThetaDesReading', 'ThrustProjectionReading', 'TrackingWeights', 'TranslationDragReading', 'TranslationInputReading', 'TranslationLqrConfig', 'VariablePitchAllocator', 'WRENCH_DIM', 'WRENCH_NAMES', 'WindConfig', 'WrenchIndex', 'YawLaw', 'attitude_sdc', 'care', 'care_relative_residual', 'care_status_message', 'control_step_latency', 'coriolis_matrix', 'dryden_low_altitude', 'euler_inertia_matrix', 'euler_rate_matrix', 'riccati_sweep', 'riccati_sweep_lti', 'run_regulation', 'run_tracking', 'so3', 'translation_sdc']
 class SolverError(RuntimeError):
     pass
 class InvalidArgument(ValueError):
@@ -97,14 +98,31 @@ class QuadrotorParams:
     """
     Vehicle and rotor parameters (paper Tables 1 and 2), SI units.
     """
+    _fields: typing.ClassVar[tuple] = ('arm_length', 'rotor_radius', 'k_lift', 'inertia', 'mass', 'drag', 'gravity', 'air_density', 'omega_min', 'omega_ss', 'num_blades', 'chord', 'lift_slope', 'alpha_max', 'alpha_min', 'inflow_velocity')
     @staticmethod
     def paper(k_reading: KLiftReading = ...) -> QuadrotorParams:
         """
         The paper's vehicle (Tables 1 and 2), validated.
         """
-    def __init__(self, **kwargs) -> None:
+    def __init__(self, *, arm_length: float = ..., rotor_radius: float = ..., k_lift: float = ..., inertia: numpy.typing.NDArray[numpy.float64] = ..., mass: float = ..., drag: numpy.typing.NDArray[numpy.float64] = ..., gravity: float = ..., air_density: float = ..., omega_min: float = ..., omega_ss: float = ..., num_blades: int = ..., chord: float = ..., lift_slope: float = ..., alpha_max: float = ..., alpha_min: float = ..., inflow_velocity: float = ...) -> None:
         """
-        Paper values, overridden by keyword arguments, then validated.
+        Defaults, overridden by keyword arguments, then validated. Fields:
+          arm_length: l, L: distance motor to centre of mass [m]
+          rotor_radius: R: tip radius of the propeller [m]
+          k_lift: k: fixed-pitch lift constant [N s^2/rad^2]
+          inertia: (Ixx, Iyy, Izz) [kg m^2]
+          mass: m [kg]
+          drag: diagonal of D [kg/s]
+          gravity: g [m/s^2]
+          air_density: rho [kg/m^3]
+          omega_min: minimum rotor speed, as tabulated [rad/s]
+          omega_ss: steady-state (constant) rotor speed [rad/s]
+          num_blades: N_b [-]
+          chord: c: blade chord [m]
+          lift_slope: C_l_alpha: airfoil lift-curve slope [1/rad]
+          alpha_max: upper blade-angle bound [rad]
+          alpha_min: lower blade-angle bound [rad]
+          inflow_velocity: v_0: air-flow velocity [m/s]
         """
     def __repr__(self) -> str:
         ...
@@ -121,7 +139,7 @@ class QuadrotorParams:
     @property
     def alpha_max(self) -> float:
         """
-        [rad]
+        upper blade-angle bound [rad]
         """
     @alpha_max.setter
     def alpha_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -129,7 +147,7 @@ class QuadrotorParams:
     @property
     def alpha_min(self) -> float:
         """
-        [rad]
+        lower blade-angle bound [rad]
         """
     @alpha_min.setter
     def alpha_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -137,7 +155,7 @@ class QuadrotorParams:
     @property
     def arm_length(self) -> float:
         """
-        l [m]
+        l, L: distance motor to centre of mass [m]
         """
     @arm_length.setter
     def arm_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -145,7 +163,7 @@ class QuadrotorParams:
     @property
     def chord(self) -> float:
         """
-        c [m]
+        c: blade chord [m]
         """
     @chord.setter
     def chord(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -182,7 +200,7 @@ class QuadrotorParams:
     @property
     def inflow_velocity(self) -> float:
         """
-        v_0 [m/s]
+        v_0: air-flow velocity [m/s]
         """
     @inflow_velocity.setter
     def inflow_velocity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -190,7 +208,7 @@ class QuadrotorParams:
     @property
     def k_lift(self) -> float:
         """
-        k [N s^2/rad^2]
+        k: fixed-pitch lift constant [N s^2/rad^2]
         """
     @k_lift.setter
     def k_lift(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -198,7 +216,7 @@ class QuadrotorParams:
     @property
     def lift_slope(self) -> float:
         """
-        C_l_alpha [1/rad]
+        C_l_alpha: airfoil lift-curve slope [1/rad]
         """
     @lift_slope.setter
     def lift_slope(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -222,7 +240,7 @@ class QuadrotorParams:
     @property
     def omega_min(self) -> float:
         """
-        [rad/s], as tabulated
+        minimum rotor speed, as tabulated [rad/s]
         """
     @omega_min.setter
     def omega_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -235,7 +253,7 @@ class QuadrotorParams:
     @property
     def omega_ss(self) -> float:
         """
-        [rad/s]
+        steady-state (constant) rotor speed [rad/s]
         """
     @omega_ss.setter
     def omega_ss(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -243,7 +261,7 @@ class QuadrotorParams:
     @property
     def rotor_radius(self) -> float:
         """
-        R [m]
+        R: tip radius of the propeller [m]
         """
     @rotor_radius.setter
     def rotor_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -641,9 +659,21 @@ class AllocatorOptions:
     """
     Options of VariablePitchAllocator (see allocation.hpp for each reading).
     """
-    def __init__(self, *, yaw_law: YawLaw = ..., mode: AllocationMode = ..., yaw_weight: typing.SupportsFloat | typing.SupportsIndex = 1.0, ct_floor: typing.SupportsFloat | typing.SupportsIndex = 0.001, lambda_guard: LambdaGuard = ..., lambda_min: typing.SupportsFloat | typing.SupportsIndex = 0.1, rcond_min: typing.SupportsFloat | typing.SupportsIndex = 1e-10, fixed_point_solver: FixedPointSolver = ..., max_iterations: typing.SupportsInt | typing.SupportsIndex = 100, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-12, relaxation: typing.SupportsFloat | typing.SupportsIndex = 0.5) -> None:
+    _fields: typing.ClassVar[tuple] = ('yaw_law', 'mode', 'yaw_weight', 'ct_floor', 'lambda_guard', 'lambda_min', 'rcond_min', 'fixed_point_solver', 'max_iterations', 'tolerance', 'relaxation')
+    def __init__(self, *, yaw_law: YawLaw = ..., mode: AllocationMode = ..., yaw_weight: float = ..., ct_floor: float = ..., lambda_guard: LambdaGuard = ..., lambda_min: float = ..., rcond_min: float = ..., fixed_point_solver: FixedPointSolver = ..., max_iterations: int = ..., tolerance: float = ..., relaxation: float = ...) -> None:
         """
-        Validated options; defaults follow the paper.
+        Defaults, overridden by keyword arguments, then validated. Fields:
+          yaw_law: yaw-torque law of eqs. 11/14 (reading 'yaw_law')
+          mode: one update of eq. 20 per call (paper) or its fixed point
+          yaw_weight: W_yaw of eq. 15 [-]
+          ct_floor: floor on |C_T| in F of eq. 17 [-]
+          lambda_guard: handling of a singular or indefinite Lambda
+          lambda_min: smallest accepted Lambda_ii [-]
+          rcond_min: smallest accepted reciprocal condition of A Lambda^-1 A^T [-]
+          fixed_point_solver: CONVERGED: Newton or Picard
+          max_iterations: CONVERGED: evaluation budget [-]
+          tolerance: CONVERGED: residual tolerance [-]
+          relaxation: PICARD: relaxation in (0, 1] [-]
         """
     def __repr__(self) -> str:
         ...
@@ -662,7 +692,7 @@ class AllocatorOptions:
     @property
     def fixed_point_solver(self) -> FixedPointSolver:
         """
-        FixedPointSolver
+        CONVERGED: Newton or Picard
         """
     @fixed_point_solver.setter
     def fixed_point_solver(self, arg0: FixedPointSolver) -> None:
@@ -670,7 +700,7 @@ class AllocatorOptions:
     @property
     def lambda_guard(self) -> LambdaGuard:
         """
-        LambdaGuard
+        handling of a singular or indefinite Lambda
         """
     @lambda_guard.setter
     def lambda_guard(self, arg0: LambdaGuard) -> None:
@@ -686,7 +716,7 @@ class AllocatorOptions:
     @property
     def max_iterations(self) -> int:
         """
-        CONVERGED: evaluation budget
+        CONVERGED: evaluation budget [-]
         """
     @max_iterations.setter
     def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -694,7 +724,7 @@ class AllocatorOptions:
     @property
     def mode(self) -> AllocationMode:
         """
-        ONE_STEP (paper) or CONVERGED
+        one update of eq. 20 per call (paper) or its fixed point
         """
     @mode.setter
     def mode(self, arg0: AllocationMode) -> None:
@@ -710,7 +740,7 @@ class AllocatorOptions:
     @property
     def relaxation(self) -> float:
         """
-        PICARD: relaxation in (0, 1]
+        PICARD: relaxation in (0, 1] [-]
         """
     @relaxation.setter
     def relaxation(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -726,7 +756,7 @@ class AllocatorOptions:
     @property
     def yaw_law(self) -> YawLaw:
         """
-        yaw-torque law (eqs. 11/14)
+        yaw-torque law of eqs. 11/14 (reading 'yaw_law')
         """
     @yaw_law.setter
     def yaw_law(self, arg0: YawLaw) -> None:
@@ -815,9 +845,9 @@ class VariablePitchAllocator:
         From parameters and an AllocatorOptions (both validated and copied).
         """
     @typing.overload
-    def __init__(self, params: QuadrotorParams, *, yaw_law: YawLaw = ..., mode: AllocationMode = ..., yaw_weight: typing.SupportsFloat | typing.SupportsIndex = 1.0, ct_floor: typing.SupportsFloat | typing.SupportsIndex = 0.001, lambda_guard: LambdaGuard = ..., lambda_min: typing.SupportsFloat | typing.SupportsIndex = 0.1, rcond_min: typing.SupportsFloat | typing.SupportsIndex = 1e-10, fixed_point_solver: FixedPointSolver = ..., max_iterations: typing.SupportsInt | typing.SupportsIndex = 100, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-12, relaxation: typing.SupportsFloat | typing.SupportsIndex = 0.5) -> None:
+    def __init__(self, params: QuadrotorParams, **kwargs) -> None:
         """
-        From parameters and keyword options (see AllocatorOptions); validated.
+        From parameters and keyword options (the fields of AllocatorOptions); validated.
         """
     def __repr__(self) -> str:
         ...
@@ -1054,51 +1084,144 @@ class CareStatus:
         ...
 class CareOptions:
     """
-    Tuning of the CARE solver (see riccati.hpp).
+    Tuning of the CARE solver (riccati/care.hpp).
     """
-    def __init__(self, *, method: CareMethod = ..., primary: CareMethod = ..., warm_start: bool = True, reuse_factorization: bool = True, extrapolate_warm_start: bool = True, residual_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, refine_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-12, polish_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-14, stability_margin: typing.SupportsFloat | typing.SupportsIndex = 1e-12, symmetry_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, psd_tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_newton_steps: typing.SupportsInt | typing.SupportsIndex = 8, max_sign_iterations: typing.SupportsInt | typing.SupportsIndex = 60, max_doubling_iterations: typing.SupportsInt | typing.SupportsIndex = 60) -> None:
+    _fields: typing.ClassVar[tuple] = ('method', 'primary', 'warm_start', 'reuse_factorization', 'extrapolate_warm_start', 'residual_tolerance', 'refine_tolerance', 'polish_tolerance', 'stability_margin', 'symmetry_tolerance', 'psd_tolerance', 'max_newton_steps', 'max_sign_iterations', 'max_doubling_iterations')
+    def __init__(self, *, method: CareMethod = ..., primary: CareMethod = ..., warm_start: bool = ..., reuse_factorization: bool = ..., extrapolate_warm_start: bool = ..., residual_tolerance: float = ..., refine_tolerance: float = ..., polish_tolerance: float = ..., stability_margin: float = ..., symmetry_tolerance: float = ..., psd_tolerance: float = ..., max_newton_steps: int = ..., max_sign_iterations: int = ..., max_doubling_iterations: int = ...) -> None:
+        """
+        Defaults, overridden by keyword arguments, then validated. Fields:
+          method: auto (warm Newton-Kleinman, then cold with fallbacks) or one method
+          primary: the cold method of auto (doubling or sign)
+          warm_start: auto: start Newton-Kleinman from the previous solution
+          reuse_factorization: warm solves reuse the Lyapunov LU
+          extrapolate_warm_start: warm starts extrapolated in time
+          residual_tolerance: accept a relative residual up to this [-]
+          refine_tolerance: warm Newton stops at this residual [-]
+          polish_tolerance: cold results are polished to this residual [-]
+          stability_margin: max Re eig(A - B K) < -margin ||A - B K|| [-]
+          symmetry_tolerance: relative asymmetry accepted in Q and R [-]
+          psd_tolerance: relative eigenvalue tolerance of Q >= 0 and R > 0 [-]
+          max_newton_steps: warm Newton-Kleinman step budget
+          max_sign_iterations: sign-function iteration budget
+          max_doubling_iterations: doubling iteration budget
+        """
+    def __repr__(self) -> str:
         ...
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first bad option.
+        """
     @property
     def extrapolate_warm_start(self) -> bool:
+        """
+        warm starts extrapolated in time
+        """
+    @extrapolate_warm_start.setter
+    def extrapolate_warm_start(self, arg0: bool) -> None:
         ...
     @property
     def max_doubling_iterations(self) -> int:
+        """
+        doubling iteration budget
+        """
+    @max_doubling_iterations.setter
+    def max_doubling_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_newton_steps(self) -> int:
+        """
+        warm Newton-Kleinman step budget
+        """
+    @max_newton_steps.setter
+    def max_newton_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_sign_iterations(self) -> int:
+        """
+        sign-function iteration budget
+        """
+    @max_sign_iterations.setter
+    def max_sign_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def method(self) -> CareMethod:
+        """
+        auto (warm Newton-Kleinman, then cold with fallbacks) or one method
+        """
+    @method.setter
+    def method(self, arg0: CareMethod) -> None:
         ...
     @property
     def polish_tolerance(self) -> float:
+        """
+        cold results are polished to this residual [-]
+        """
+    @polish_tolerance.setter
+    def polish_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def primary(self) -> CareMethod:
+        """
+        the cold method of auto (doubling or sign)
+        """
+    @primary.setter
+    def primary(self, arg0: CareMethod) -> None:
         ...
     @property
     def psd_tolerance(self) -> float:
+        """
+        relative eigenvalue tolerance of Q >= 0 and R > 0 [-]
+        """
+    @psd_tolerance.setter
+    def psd_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def refine_tolerance(self) -> float:
+        """
+        warm Newton stops at this residual [-]
+        """
+    @refine_tolerance.setter
+    def refine_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def residual_tolerance(self) -> float:
+        """
+        accept a relative residual up to this [-]
+        """
+    @residual_tolerance.setter
+    def residual_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def reuse_factorization(self) -> bool:
+        """
+        warm solves reuse the Lyapunov LU
+        """
+    @reuse_factorization.setter
+    def reuse_factorization(self, arg0: bool) -> None:
         ...
     @property
     def stability_margin(self) -> float:
+        """
+        max Re eig(A - B K) < -margin ||A - B K|| [-]
+        """
+    @stability_margin.setter
+    def stability_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def symmetry_tolerance(self) -> float:
+        """
+        relative asymmetry accepted in Q and R [-]
+        """
+    @symmetry_tolerance.setter
+    def symmetry_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def warm_start(self) -> bool:
+        """
+        auto: start Newton-Kleinman from the previous solution
+        """
+    @warm_start.setter
+    def warm_start(self, arg0: bool) -> None:
         ...
 class CareReport:
     """
@@ -1479,8 +1602,9 @@ class ReferenceTrajectory:
         ...
 class TrackingWeights:
     """
-    Output weights Q, R, F (3 x 3) of one subsystem (section 5).
+    Output weights Q, R, F (3 x 3) of one subsystem (section 5); identity by default.
     """
+    _fields: typing.ClassVar[tuple] = ('Q', 'R', 'F')
     @staticmethod
     def attitude_paper() -> TrackingWeights:
         """
@@ -1491,44 +1615,73 @@ class TrackingWeights:
         """
         Section 6-1: Q_t = 10000 I, R_t = 0.1 I, F_t = I.
         """
-    def __init__(self, Q: typing.Any = None, R: typing.Any = None, F: typing.Any = None) -> None:
+    def __init__(self, *, Q: numpy.typing.NDArray[numpy.float64] = ..., R: numpy.typing.NDArray[numpy.float64] = ..., F: numpy.typing.NDArray[numpy.float64] = ...) -> None:
         """
-        Identity where not given; validated (Q, R SPD, F PSD).
+        Defaults, overridden by keyword arguments, then validated. Fields:
+          Q: error weight (3 x 3), symmetric positive definite
+          R: input weight (3 x 3), symmetric positive definite
+          F: final-error weight (3 x 3), symmetric positive semi-definite
         """
+    def __repr__(self) -> str:
+        ...
     def validate(self, which: str = 'weights') -> None:
         ...
     @property
     def F(self) -> numpy.typing.NDArray[numpy.float64]:
-        ...
+        """
+        final-error weight (3 x 3), symmetric positive semi-definite
+        """
     @F.setter
     def F(self, arg1: typing.Any) -> None:
         ...
     @property
     def Q(self) -> numpy.typing.NDArray[numpy.float64]:
-        ...
+        """
+        error weight (3 x 3), symmetric positive definite
+        """
     @Q.setter
     def Q(self, arg1: typing.Any) -> None:
         ...
     @property
     def R(self) -> numpy.typing.NDArray[numpy.float64]:
-        ...
+        """
+        input weight (3 x 3), symmetric positive definite
+        """
     @R.setter
     def R(self, arg1: typing.Any) -> None:
         ...
 class DreOptions:
     """
-    Options of the backward sweep (dre.hpp).
+    Options of the backward sweep (riccati/dre.hpp).
     """
-    analytic_jacobian: bool
-    linear_solver: DreLinearSolver
-    method: DreMethod
-    optimized_vector_ops: bool
-    storage: DreStorage
-    def __init__(self, **kwargs) -> None:
+    _fields: typing.ClassVar[tuple] = ('method', 'rtol', 'atol', 'analytic_jacobian', 'storage', 'linear_solver', 'optimized_vector_ops', 'max_step', 'max_steps', 'rk4_step', 't_initial', 't_final')
+    def __init__(self, *, method: DreMethod = ..., rtol: float = ..., atol: float = ..., analytic_jacobian: bool = ..., storage: DreStorage = ..., linear_solver: DreLinearSolver = ..., optimized_vector_ops: bool = ..., max_step: float = ..., max_steps: int = ..., rk4_step: float = ..., t_initial: float = ..., t_final: float = ...) -> None:
         """
-        Defaults, overridden by keyword arguments, then validated.
+        Defaults, overridden by keyword arguments, then validated. Fields:
+          method: CVODES BDF or fixed-step RK4
+          rtol: CVODES relative tolerance [-]
+          atol: CVODES absolute tolerance (units of K, s)
+          analytic_jacobian: false: CVODES's difference quotients
+          storage: K as 21 upper-triangle entries or all 36
+          linear_solver: the LU of CVODES's Newton iteration
+          optimized_vector_ops: vpflip's serial N_Vector kernels
+          max_step: CVODES largest step [s]; 0 = unlimited
+          max_steps: steps allowed for the whole sweep
+          rk4_step: RK4 step [s]
+          t_initial: [s]; NaN = the reference's
+          t_final: [s]; NaN = the reference's (must match)
         """
+    def __repr__(self) -> str:
+        ...
     def validate(self) -> None:
+        ...
+    @property
+    def analytic_jacobian(self) -> bool:
+        """
+        false: CVODES's difference quotients
+        """
+    @analytic_jacobian.setter
+    def analytic_jacobian(self, arg0: bool) -> None:
         ...
     @property
     def atol(self) -> float:
@@ -1539,23 +1692,49 @@ class DreOptions:
     def atol(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def linear_solver(self) -> DreLinearSolver:
+        """
+        the LU of CVODES's Newton iteration
+        """
+    @linear_solver.setter
+    def linear_solver(self, arg0: DreLinearSolver) -> None:
+        ...
+    @property
     def max_step(self) -> float:
         """
-        [s]; 0 = unlimited
+        CVODES largest step [s]; 0 = unlimited
         """
     @max_step.setter
     def max_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def max_steps(self) -> int:
-        ...
+        """
+        steps allowed for the whole sweep
+        """
     @max_steps.setter
     def max_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def method(self) -> DreMethod:
+        """
+        CVODES BDF or fixed-step RK4
+        """
+    @method.setter
+    def method(self, arg0: DreMethod) -> None:
+        ...
+    @property
+    def optimized_vector_ops(self) -> bool:
+        """
+        vpflip's serial N_Vector kernels
+        """
+    @optimized_vector_ops.setter
+    def optimized_vector_ops(self, arg0: bool) -> None:
+        ...
+    @property
     def rk4_step(self) -> float:
         """
-        [s]
+        RK4 step [s]
         """
     @rk4_step.setter
     def rk4_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -1563,10 +1742,18 @@ class DreOptions:
     @property
     def rtol(self) -> float:
         """
-        CVODES relative tolerance
+        CVODES relative tolerance [-]
         """
     @rtol.setter
     def rtol(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def storage(self) -> DreStorage:
+        """
+        K as 21 upper-triangle entries or all 36
+        """
+    @storage.setter
+    def storage(self, arg0: DreStorage) -> None:
         ...
     @property
     def t_final(self) -> float:
@@ -1639,24 +1826,68 @@ class GainSchedule:
         ...
 class SddreTrackerConfig:
     """
-    Configuration of SddreTracker.
+    Configuration of SddreTracker (section 6-1's weights by default).
     """
-    attitude_input_matrix: AttitudeInputMatrixReading
-    attitude_weights: TrackingWeights
-    drag: TranslationDragReading
-    input: TranslationInputReading
-    translation_weights: TrackingWeights
-    def __init__(self, **kwargs) -> None:
+    _fields: typing.ClassVar[tuple] = ('translation', 'attitude', 'sweep', 'drag', 'input', 'attitude_input_matrix')
+    def __init__(self, *, translation: TrackingWeights = ..., attitude: TrackingWeights = ..., sweep: DreOptions = ..., drag: TranslationDragReading = ..., input: TranslationInputReading = ..., attitude_input_matrix: AttitudeInputMatrixReading = ...) -> None:
         """
-        Section 6-1's weights and default options, overridden by keyword arguments.
+        Defaults, overridden by keyword arguments. Fields:
+          translation: Q_t, R_t, F_t of the translation sweep (6-1)
+          attitude: Q_o, R_o, F_o of the attitude sweep (6-1)
+          sweep: DreOptions of both backward sweeps
+          drag: reading 'translation_drag' of A_t in eq. 22
+          input: reading 'translation_input' of B_t in eq. 22
+          attitude_input_matrix: reading 'sddre_attitude_input_matrix': B_o at the current or the reference state
         """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def attitude(self) -> TrackingWeights:
+        """
+        Q_o, R_o, F_o of the attitude sweep (6-1)
+        """
+    @attitude.setter
+    def attitude(self, arg0: TrackingWeights) -> None:
+        ...
+    @property
+    def attitude_input_matrix(self) -> AttitudeInputMatrixReading:
+        """
+        reading 'sddre_attitude_input_matrix': B_o at the current or the reference state
+        """
+    @attitude_input_matrix.setter
+    def attitude_input_matrix(self, arg0: AttitudeInputMatrixReading) -> None:
+        ...
+    @property
+    def drag(self) -> TranslationDragReading:
+        """
+        reading 'translation_drag' of A_t in eq. 22
+        """
+    @drag.setter
+    def drag(self, arg0: TranslationDragReading) -> None:
+        ...
+    @property
+    def input(self) -> TranslationInputReading:
+        """
+        reading 'translation_input' of B_t in eq. 22
+        """
+    @input.setter
+    def input(self, arg0: TranslationInputReading) -> None:
+        ...
     @property
     def sweep(self) -> DreOptions:
         """
-        DreOptions of both sweeps
+        DreOptions of both backward sweeps
         """
     @sweep.setter
     def sweep(self, arg0: DreOptions) -> None:
+        ...
+    @property
+    def translation(self) -> TrackingWeights:
+        """
+        Q_t, R_t, F_t of the translation sweep (6-1)
+        """
+    @translation.setter
+    def translation(self, arg0: TrackingWeights) -> None:
         ...
 class SddreTrackerOutput:
     """
@@ -1872,84 +2103,233 @@ class ThrustProjectionReading:
     @property
     def value(self) -> int:
         ...
-class RegulationConfig:
+class FlipSchedule:
     """
-    Weights, readings, target and flip schedule of the regulation controllers.
+    The flip schedule of eq. 30.
     """
-    flip_axis: FlipAxis
-    flip_enabled: bool
-    theta_des: ThetaDesReading
-    thrust_projection: ThrustProjectionReading
-    translation_drag: TranslationDragReading
-    translation_input: TranslationInputReading
-    def __init__(self) -> None:
-        ...
-    @property
-    def Q_o(self) -> numpy.typing.NDArray[numpy.float64]:
-        ...
-    @Q_o.setter
-    def Q_o(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def Q_t(self) -> numpy.typing.NDArray[numpy.float64]:
-        ...
-    @Q_t.setter
-    def Q_t(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def R_o(self) -> numpy.typing.NDArray[numpy.float64]:
-        ...
-    @R_o.setter
-    def R_o(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def R_t(self) -> numpy.typing.NDArray[numpy.float64]:
-        ...
-    @R_t.setter
-    def R_t(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def e_R_floor(self) -> float:
-        ...
-    @e_R_floor.setter
-    def e_R_floor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def flip_value(self) -> float:
+    _fields: typing.ClassVar[tuple] = ('value', 't1', 't2', 'axis', 'enabled')
+    def __init__(self, *, value: float = ..., t1: float = ..., t2: float = ..., axis: FlipAxis = ..., enabled: bool = ...) -> None:
         """
-        [rad]
+        Defaults, overridden by keyword arguments, then validated. Fields:
+          value: flip value of eq. 30: pi (flip) or 2 pi (full turn) [rad]
+          t1: start of the flip [s]
+          t2: end of the flip [s]
+          axis: scheduled angle (pitch is an extension)
+          enabled: apply the flip schedule of eq. 30
         """
-    @flip_value.setter
-    def flip_value(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def __repr__(self) -> str:
+        ...
+    def apply(self, t: typing.SupportsFloat | typing.SupportsIndex, angle_f: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Eq. 30: the scheduled angle at t [s] given the unscheduled one [rad].
+        """
+    def validate(self) -> None:
         ...
     @property
-    def psi_des(self) -> float:
+    def axis(self) -> FlipAxis:
         """
-        [rad]
+        scheduled angle (pitch is an extension)
         """
-    @psi_des.setter
-    def psi_des(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @axis.setter
+    def axis(self, arg0: FlipAxis) -> None:
+        ...
+    @property
+    def enabled(self) -> bool:
+        """
+        apply the flip schedule of eq. 30
+        """
+    @enabled.setter
+    def enabled(self, arg0: bool) -> None:
         ...
     @property
     def t1(self) -> float:
         """
-        flip start [s]
+        start of the flip [s]
         """
     @t1.setter
-    def t1(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def t1(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def t2(self) -> float:
         """
-        flip end [s]
+        end of the flip [s]
         """
     @t2.setter
-    def t2(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def t2(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def value(self) -> float:
+        """
+        flip value of eq. 30: pi (flip) or 2 pi (full turn) [rad]
+        """
+    @value.setter
+    def value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class DesiredAttitudeConfig:
+    """
+    Desired attitude of section 3: psi_des, the theta_des reading, eq. 30.
+    """
+    _fields: typing.ClassVar[tuple] = ('psi_des', 'theta_reading', 'flip')
+    def __init__(self, *, psi_des: float = ..., theta_reading: ThetaDesReading = ..., flip: FlipSchedule = ...) -> None:
+        """
+        Defaults, overridden by keyword arguments. Fields:
+          psi_des: desired yaw, set independently (section 3) [rad]
+          theta_reading: reading 'theta_des': arctan or atan2
+          flip: the flip schedule of eq. 30
+        """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def flip(self) -> FlipSchedule:
+        """
+        the flip schedule of eq. 30
+        """
+    @flip.setter
+    def flip(self, arg0: FlipSchedule) -> None:
+        ...
+    @property
+    def psi_des(self) -> float:
+        """
+        desired yaw, set independently (section 3) [rad]
+        """
+    @psi_des.setter
+    def psi_des(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def theta_reading(self) -> ThetaDesReading:
+        """
+        reading 'theta_des': arctan or atan2
+        """
+    @theta_reading.setter
+    def theta_reading(self, arg0: ThetaDesReading) -> None:
+        ...
+class TranslationLqrConfig:
+    """
+    Weights and readings of the translational LQR (eqs. 22, 24, 26).
+    """
+    _fields: typing.ClassVar[tuple] = ('Q', 'R', 'drag', 'input')
+    def __init__(self, *, Q: numpy.typing.NDArray[numpy.float64] = ..., R: numpy.typing.NDArray[numpy.float64] = ..., drag: TranslationDragReading = ..., input: TranslationInputReading = ...) -> None:
+        """
+        Defaults, overridden by keyword arguments. Fields:
+          Q: Q_t on [xi1 - xi1_des; xi1dot - xi1dot_des] (6 x 6)
+          R: R_t on u_t (3 x 3)
+          drag: reading 'translation_drag' of A_t in eq. 22
+          input: reading 'translation_input' of B_t in eq. 22
+        """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def Q(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Q_t on [xi1 - xi1_des; xi1dot - xi1dot_des] (6 x 6)
+        """
+    @Q.setter
+    def Q(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def R(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        R_t on u_t (3 x 3)
+        """
+    @R.setter
+    def R(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def drag(self) -> TranslationDragReading:
+        """
+        reading 'translation_drag' of A_t in eq. 22
+        """
+    @drag.setter
+    def drag(self, arg0: TranslationDragReading) -> None:
+        ...
+    @property
+    def input(self) -> TranslationInputReading:
+        """
+        reading 'translation_input' of B_t in eq. 22
+        """
+    @input.setter
+    def input(self, arg0: TranslationInputReading) -> None:
+        ...
+class AttitudeSdreConfig:
+    """
+    Attitude SDRE weights (eq. 27).
+    """
+    _fields: typing.ClassVar[tuple] = ('Q', 'R')
+    def __init__(self, *, Q: numpy.typing.NDArray[numpy.float64] = ..., R: numpy.typing.NDArray[numpy.float64] = ...) -> None:
+        """
+        Defaults, overridden by keyword arguments. Fields:
+          Q: Q_o on the attitude error (6 x 6)
+          R: R_o on the torque (3 x 3)
+        """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def Q(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Q_o on the attitude error (6 x 6)
+        """
+    @Q.setter
+    def Q(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def R(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        R_o on the torque (3 x 3)
+        """
+    @R.setter
+    def R(self, arg1: typing.Any) -> None:
+        ...
+class RegulationConfig:
+    """
+    Weights, readings, target and flip schedule of the regulation controllers.
+    """
+    _fields: typing.ClassVar[tuple] = ('translation', 'attitude', 'desired', 'thrust_projection', 'target_position', 'target_velocity', 'e_R_floor')
+    @staticmethod
+    def paper() -> RegulationConfig:
+        """
+        Section 6-2 as the paper flies it (its weights, eq. 30, target (-3, 2, 1) m).
+        """
+    def __init__(self, *, translation: TranslationLqrConfig = ..., attitude: AttitudeSdreConfig = ..., desired: DesiredAttitudeConfig = ..., thrust_projection: ThrustProjectionReading = ..., target_position: numpy.typing.NDArray[numpy.float64] = ..., target_velocity: numpy.typing.NDArray[numpy.float64] = ..., e_R_floor: float = ...) -> None:
+        """
+        Defaults, overridden by keyword arguments. Fields:
+          translation: translational LQR (eqs. 22, 24, 26)
+          attitude: attitude SDRE weights (eq. 27)
+          desired: desired attitude and flip schedule (section 3, eq. 30)
+          thrust_projection: reading 'thrust_projection' of the thrust formula
+          target_position: xi1_des [m]
+          target_velocity: xi1dot_des [m/s]
+          e_R_floor: floor of e_R's denominator (reading 'e_R_floor') [-]
+        """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def attitude(self) -> AttitudeSdreConfig:
+        """
+        attitude SDRE weights (eq. 27)
+        """
+    @attitude.setter
+    def attitude(self, arg0: AttitudeSdreConfig) -> None:
+        ...
+    @property
+    def desired(self) -> DesiredAttitudeConfig:
+        """
+        desired attitude and flip schedule (section 3, eq. 30)
+        """
+    @desired.setter
+    def desired(self, arg0: DesiredAttitudeConfig) -> None:
+        ...
+    @property
+    def e_R_floor(self) -> float:
+        """
+        floor of e_R's denominator (reading 'e_R_floor') [-]
+        """
+    @e_R_floor.setter
+    def e_R_floor(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def target_position(self) -> numpy.typing.NDArray[numpy.float64]:
         """
-        [m]
+        xi1_des [m]
         """
     @target_position.setter
     def target_position(self, arg1: typing.Any) -> None:
@@ -1957,11 +2337,424 @@ class RegulationConfig:
     @property
     def target_velocity(self) -> numpy.typing.NDArray[numpy.float64]:
         """
-        [m/s]
+        xi1dot_des [m/s]
         """
     @target_velocity.setter
     def target_velocity(self, arg1: typing.Any) -> None:
         ...
+    @property
+    def thrust_projection(self) -> ThrustProjectionReading:
+        """
+        reading 'thrust_projection' of the thrust formula
+        """
+    @thrust_projection.setter
+    def thrust_projection(self, arg0: ThrustProjectionReading) -> None:
+        ...
+    @property
+    def translation(self) -> TranslationLqrConfig:
+        """
+        translational LQR (eqs. 22, 24, 26)
+        """
+    @translation.setter
+    def translation(self, arg0: TranslationLqrConfig) -> None:
+        ...
+class ActuatorConfig:
+    """
+    Blade servos: a rate-limited first-order lag.
+    """
+    _fields: typing.ClassVar[tuple] = ('time_constant', 'rate_limit', 'alpha_min', 'alpha_max')
+    def __init__(self, *, time_constant: float = ..., rate_limit: float = ..., alpha_min: float = ..., alpha_max: float = ...) -> None:
+        """
+        Defaults, overridden by keyword arguments, then validated. Fields:
+          time_constant: servo lag [s]; 0: no servo dynamics
+          rate_limit: blade rate bound [rad/s]; 0: none
+          alpha_min: mechanical range, lower [rad]; NaN: the vehicle's alpha_min
+          alpha_max: mechanical range, upper [rad]; NaN: the vehicle's alpha_max
+        """
+    def __repr__(self) -> str:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def alpha_max(self) -> float:
+        """
+        mechanical range, upper [rad]; NaN: the vehicle's alpha_max
+        """
+    @alpha_max.setter
+    def alpha_max(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def alpha_min(self) -> float:
+        """
+        mechanical range, lower [rad]; NaN: the vehicle's alpha_min
+        """
+    @alpha_min.setter
+    def alpha_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rate_limit(self) -> float:
+        """
+        blade rate bound [rad/s]; 0: none
+        """
+    @rate_limit.setter
+    def rate_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def time_constant(self) -> float:
+        """
+        servo lag [s]; 0: no servo dynamics
+        """
+    @time_constant.setter
+    def time_constant(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class RotorFault:
+    """
+    A rotor fault from t_start on: thrust loss and/or a stuck blade.
+    """
+    _fields: typing.ClassVar[tuple] = ('rotor', 't_start', 'thrust_loss', 'stuck', 'stuck_alpha')
+    def __init__(self, *, rotor: int = ..., t_start: float = ..., thrust_loss: float = ..., stuck: bool = ..., stuck_alpha: float = ...) -> None:
+        """
+        Defaults, overridden by keyword arguments. Fields:
+          rotor: the rotor, 1..4
+          t_start: from this time on [s]
+          thrust_loss: fraction of the rotor's thrust lost [-]
+          stuck: the blade sticks at stuck_alpha
+          stuck_alpha: the stuck blade's angle [rad]
+        """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def rotor(self) -> int:
+        """
+        the rotor, 1..4
+        """
+    @rotor.setter
+    def rotor(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stuck(self) -> bool:
+        """
+        the blade sticks at stuck_alpha
+        """
+    @stuck.setter
+    def stuck(self, arg0: bool) -> None:
+        ...
+    @property
+    def stuck_alpha(self) -> float:
+        """
+        the stuck blade's angle [rad]
+        """
+    @stuck_alpha.setter
+    def stuck_alpha(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def t_start(self) -> float:
+        """
+        from this time on [s]
+        """
+    @t_start.setter
+    def t_start(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def thrust_loss(self) -> float:
+        """
+        fraction of the rotor's thrust lost [-]
+        """
+    @thrust_loss.setter
+    def thrust_loss(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class FaultConfig:
+    """
+    Rotor faults (at most 4).
+    """
+    def __init__(self) -> None:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def faults(self) -> list:
+        """
+        the faults, a list of RotorFault (copies; assign a list to change them)
+        """
+    @faults.setter
+    def faults(self, arg1: collections.abc.Sequence) -> None:
+        ...
+class MismatchConfig:
+    """
+    The plant's parameters as factors on the controller's.
+    """
+    _fields: typing.ClassVar[tuple] = ('mass', 'inertia', 'arm_length', 'rotor_radius', 'lift_slope', 'chord', 'drag')
+    def __init__(self, *, mass: float = ..., inertia: numpy.typing.NDArray[numpy.float64] = ..., arm_length: float = ..., rotor_radius: float = ..., lift_slope: float = ..., chord: float = ..., drag: numpy.typing.NDArray[numpy.float64] = ...) -> None:
+        """
+        Defaults, overridden by keyword arguments, then validated. Fields:
+          mass: factor on the mass [-]
+          inertia: factors on (Ixx, Iyy, Izz) [-]
+          arm_length: factor on the arm length [-]
+          rotor_radius: factor on the rotor radius [-]
+          lift_slope: factor on the lift-curve slope [-]
+          chord: factor on the blade chord [-]
+          drag: factors on (Dx, Dy, Dz) [-]
+        """
+    def __repr__(self) -> str:
+        ...
+    def apply(self, nominal: QuadrotorParams) -> QuadrotorParams:
+        """
+        The plant's parameters (validated).
+        """
+    def validate(self) -> None:
+        ...
+    @property
+    def arm_length(self) -> float:
+        """
+        factor on the arm length [-]
+        """
+    @arm_length.setter
+    def arm_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def chord(self) -> float:
+        """
+        factor on the blade chord [-]
+        """
+    @chord.setter
+    def chord(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def drag(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        factors on (Dx, Dy, Dz) [-]
+        """
+    @drag.setter
+    def drag(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def inertia(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        factors on (Ixx, Iyy, Izz) [-]
+        """
+    @inertia.setter
+    def inertia(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def lift_slope(self) -> float:
+        """
+        factor on the lift-curve slope [-]
+        """
+    @lift_slope.setter
+    def lift_slope(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def mass(self) -> float:
+        """
+        factor on the mass [-]
+        """
+    @mass.setter
+    def mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rotor_radius(self) -> float:
+        """
+        factor on the rotor radius [-]
+        """
+    @rotor_radius.setter
+    def rotor_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class DrydenConfig:
+    """
+    Dryden turbulence (MIL-F-8785C forms).
+    """
+    _fields: typing.ClassVar[tuple] = ('sigma', 'length', 'airspeed')
+    def __init__(self, *, sigma: numpy.typing.NDArray[numpy.float64] = ..., length: numpy.typing.NDArray[numpy.float64] = ..., airspeed: float = ...) -> None:
+        """
+        Defaults, overridden by keyword arguments. Fields:
+          sigma: intensities (sigma_u, sigma_v, sigma_w) [m/s]
+          length: scale lengths (L_u, L_v, L_w) [m]
+          airspeed: V [m/s]; 0: the mean wind's speed
+        """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def airspeed(self) -> float:
+        """
+        V [m/s]; 0: the mean wind's speed
+        """
+    @airspeed.setter
+    def airspeed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def length(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        scale lengths (L_u, L_v, L_w) [m]
+        """
+    @length.setter
+    def length(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def sigma(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        intensities (sigma_u, sigma_v, sigma_w) [m/s]
+        """
+    @sigma.setter
+    def sigma(self, arg1: typing.Any) -> None:
+        ...
+class Gust:
+    """
+    A step of wind over [t_start, t_start + duration).
+    """
+    _fields: typing.ClassVar[tuple] = ('t_start', 'duration', 'velocity')
+    def __init__(self, *, t_start: float = ..., duration: float = ..., velocity: numpy.typing.NDArray[numpy.float64] = ...) -> None:
+        """
+        Defaults, overridden by keyword arguments. Fields:
+          t_start: start [s]
+          duration: length [s]
+          velocity: added wind, inertial [m/s]
+        """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def duration(self) -> float:
+        """
+        length [s]
+        """
+    @duration.setter
+    def duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def t_start(self) -> float:
+        """
+        start [s]
+        """
+    @t_start.setter
+    def t_start(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def velocity(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        added wind, inertial [m/s]
+        """
+    @velocity.setter
+    def velocity(self, arg1: typing.Any) -> None:
+        ...
+class WindConfig:
+    """
+    Constant wind, gust steps, Dryden turbulence.
+    """
+    _fields: typing.ClassVar[tuple] = ('mean', 'turbulence', 'seed')
+    def __init__(self, *, mean: numpy.typing.NDArray[numpy.float64] = ..., turbulence: DrydenConfig = ..., seed: int = ...) -> None:
+        """
+        Defaults, overridden by keyword arguments, then validated. Fields:
+          mean: constant wind, inertial [m/s]
+          turbulence: Dryden turbulence
+          seed: seed of the turbulence
+        """
+    def __repr__(self) -> str:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def gusts(self) -> list:
+        """
+        the gust steps, a list of Gust (copies; assign a list to change them)
+        """
+    @gusts.setter
+    def gusts(self, arg1: collections.abc.Sequence) -> None:
+        ...
+    @property
+    def mean(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        constant wind, inertial [m/s]
+        """
+    @mean.setter
+    def mean(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        """
+        seed of the turbulence
+        """
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def turbulence(self) -> DrydenConfig:
+        """
+        Dryden turbulence
+        """
+    @turbulence.setter
+    def turbulence(self, arg0: DrydenConfig) -> None:
+        ...
+class EffectsConfig:
+    """
+    Servos, faults, wind and mismatch of the plant.
+    """
+    _fields: typing.ClassVar[tuple] = ('actuator', 'faults', 'wind', 'mismatch', 'initial_alpha')
+    def __init__(self, *, actuator: ActuatorConfig = ..., faults: FaultConfig = ..., wind: WindConfig = ..., mismatch: MismatchConfig = ..., initial_alpha: float = ...) -> None:
+        """
+        Defaults, overridden by keyword arguments, then validated. Fields:
+          actuator: blade servos
+          faults: rotor faults
+          wind: constant wind, gust steps, Dryden turbulence
+          mismatch: the plant's parameters against the controller's
+          initial_alpha: the blade angle the servos start at [rad]
+        """
+    def __repr__(self) -> str:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def actuator(self) -> ActuatorConfig:
+        """
+        blade servos
+        """
+    @actuator.setter
+    def actuator(self, arg0: ActuatorConfig) -> None:
+        ...
+    @property
+    def faults(self) -> FaultConfig:
+        """
+        rotor faults
+        """
+    @faults.setter
+    def faults(self, arg0: FaultConfig) -> None:
+        ...
+    @property
+    def initial_alpha(self) -> float:
+        """
+        the blade angle the servos start at [rad]
+        """
+    @initial_alpha.setter
+    def initial_alpha(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def mismatch(self) -> MismatchConfig:
+        """
+        the plant's parameters against the controller's
+        """
+    @mismatch.setter
+    def mismatch(self, arg0: MismatchConfig) -> None:
+        ...
+    @property
+    def wind(self) -> WindConfig:
+        """
+        constant wind, gust steps, Dryden turbulence
+        """
+    @wind.setter
+    def wind(self, arg0: WindConfig) -> None:
+        ...
+class DrydenTurbulence:
+    """
+    Dryden turbulence samples (u, v, w) [m/s] every dt from a seed.
+    """
+    def __init__(self, config: DrydenConfig, airspeed: typing.SupportsFloat | typing.SupportsIndex, dt: typing.SupportsFloat | typing.SupportsIndex, seed: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def psd(self, axis: typing.SupportsInt | typing.SupportsIndex, omega: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        The analytic one-sided PSD of axis 0 (u), 1 (v) or 2 (w) at omega [rad/s], [(m/s)^2 / (rad/s)].
+        """
+    def sample(self, n: typing.SupportsInt | typing.SupportsIndex) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The next n samples, (n, 3) [m/s].
+        """
 class PlantModel:
     """
     The plant of a closed-loop run.
@@ -2104,47 +2897,252 @@ class RegulationController:
     @property
     def value(self) -> int:
         ...
+class CtPrevSource:
+    """
+    Reading 'actuator.ct_prev': the allocator's previous C_T.
+    
+    Members:
+    
+      COMMANDED
+    
+      ACTUAL
+    """
+    ACTUAL: typing.ClassVar[CtPrevSource]
+    COMMANDED: typing.ClassVar[CtPrevSource]
+    __members__: typing.ClassVar[dict[str, CtPrevSource]]
+    @typing.overload
+    def __eq__(self, other: CtPrevSource) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: CtPrevSource) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class SensingConfig:
+    """
+    Sensing noise and computation delay (sim/sensing.hpp).
+    """
+    _fields: typing.ClassVar[tuple] = ('position_sigma', 'velocity_sigma', 'attitude_sigma', 'rate_sigma', 'delay_steps', 'seed')
+    def __init__(self, *, position_sigma: float = ..., velocity_sigma: float = ..., attitude_sigma: float = ..., rate_sigma: float = ..., delay_steps: int = ..., seed: int = ...) -> None:
+        """
+        Defaults, overridden by keyword arguments, then validated. Fields:
+          position_sigma: noise on the position [m]
+          velocity_sigma: noise on the velocity [m/s]
+          attitude_sigma: noise rotation on SO(3) [rad]
+          rate_sigma: noise on the rates [rad/s]
+          delay_steps: computation delay [control periods]
+          seed: seed of the noise
+        """
+    def __repr__(self) -> str:
+        ...
+    def validate(self) -> None:
+        ...
+    @property
+    def attitude_sigma(self) -> float:
+        """
+        noise rotation on SO(3) [rad]
+        """
+    @attitude_sigma.setter
+    def attitude_sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def delay_steps(self) -> int:
+        """
+        computation delay [control periods]
+        """
+    @delay_steps.setter
+    def delay_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def position_sigma(self) -> float:
+        """
+        noise on the position [m]
+        """
+    @position_sigma.setter
+    def position_sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rate_sigma(self) -> float:
+        """
+        noise on the rates [rad/s]
+        """
+    @rate_sigma.setter
+    def rate_sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        """
+        seed of the noise
+        """
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def velocity_sigma(self) -> float:
+        """
+        noise on the velocity [m/s]
+        """
+    @velocity_sigma.setter
+    def velocity_sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class SimConfig:
     """
-    Fixed-step closed-loop simulation settings.
+    Closed-loop simulation settings (sim/config.hpp).
     """
-    attitude_integrator: AttitudeIntegrator
-    plant: PlantModel
-    def __init__(self) -> None:
+    _fields: typing.ClassVar[tuple] = ('dt', 'control_period', 't_final', 'plant', 'attitude_integrator', 'x0', 'R0', 'divergence_limit', 'record_log', 'effects', 'sensing', 'ct_prev', 'maneuver_axis')
+    def __init__(self, *, dt: float = ..., control_period: float = ..., t_final: float = ..., plant: PlantModel = ..., attitude_integrator: AttitudeIntegrator = ..., x0: numpy.typing.NDArray[numpy.float64] = ..., R0: numpy.typing.NDArray[numpy.float64] = ..., divergence_limit: float = ..., record_log: bool = ..., effects: EffectsConfig = ..., sensing: SensingConfig = ..., ct_prev: CtPrevSource = ..., maneuver_axis: numpy.typing.NDArray[numpy.float64] = ...) -> None:
+        """
+        Defaults, overridden by keyword arguments, then validated. Fields:
+          dt: plant integration step (RK4) [s]
+          control_period: control period [s]; 0: dt
+          t_final: duration [s]
+          plant: the plant the controller flies
+          attitude_integrator: how R is advanced over a step
+          x0: initial 12 states of eq. 5
+          R0: initial attitude (SO(3) plants)
+          divergence_limit: a state entry beyond this is a diverged run [SI]
+          record_log: keep every step (false: metrics only)
+          effects: servos, faults, wind and model mismatch of the plant
+          sensing: sensing noise and computation delay
+          ct_prev: reading 'actuator.ct_prev': commanded or actual blades
+          maneuver_axis: axis the metrics measure the angle turned about
+        """
+    def __repr__(self) -> str:
         ...
     def validate(self) -> None:
         ...
     @property
     def R0(self) -> numpy.typing.NDArray[numpy.float64]:
-        ...
+        """
+        initial attitude (SO(3) plants)
+        """
     @R0.setter
     def R0(self, arg1: typing.Any) -> None:
         ...
     @property
-    def divergence_limit(self) -> float:
+    def attitude_integrator(self) -> AttitudeIntegrator:
+        """
+        how R is advanced over a step
+        """
+    @attitude_integrator.setter
+    def attitude_integrator(self, arg0: AttitudeIntegrator) -> None:
         ...
+    @property
+    def control_period(self) -> float:
+        """
+        control period [s]; 0: dt
+        """
+    @control_period.setter
+    def control_period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ct_prev(self) -> CtPrevSource:
+        """
+        reading 'actuator.ct_prev': commanded or actual blades
+        """
+    @ct_prev.setter
+    def ct_prev(self, arg0: CtPrevSource) -> None:
+        ...
+    @property
+    def divergence_limit(self) -> float:
+        """
+        a state entry beyond this is a diverged run [SI]
+        """
     @divergence_limit.setter
     def divergence_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def dt(self) -> float:
         """
-        [s]
+        plant integration step (RK4) [s]
         """
     @dt.setter
     def dt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def effects(self) -> EffectsConfig:
+        """
+        servos, faults, wind and model mismatch of the plant
+        """
+    @effects.setter
+    def effects(self, arg0: EffectsConfig) -> None:
+        ...
+    @property
+    def maneuver_axis(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        axis the metrics measure the angle turned about
+        """
+    @maneuver_axis.setter
+    def maneuver_axis(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def plant(self) -> PlantModel:
+        """
+        the plant the controller flies
+        """
+    @plant.setter
+    def plant(self, arg0: PlantModel) -> None:
+        ...
+    @property
+    def record_log(self) -> bool:
+        """
+        keep every step (false: metrics only)
+        """
+    @record_log.setter
+    def record_log(self, arg0: bool) -> None:
+        ...
+    @property
+    def sensing(self) -> SensingConfig:
+        """
+        sensing noise and computation delay
+        """
+    @sensing.setter
+    def sensing(self, arg0: SensingConfig) -> None:
+        ...
+    @property
+    def steps(self) -> int:
+        """
+        control steps N [-]
+        """
+    @property
     def t_final(self) -> float:
         """
-        [s]
+        duration [s]
         """
     @t_final.setter
     def t_final(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def x0(self) -> numpy.typing.NDArray[numpy.float64]:
-        ...
+        """
+        initial 12 states of eq. 5
+        """
     @x0.setter
     def x0(self, arg1: typing.Any) -> None:
         ...
@@ -2172,6 +3170,10 @@ def coriolis_matrix(params: QuadrotorParams, euler: typing.Any, euler_rate: typi
     """
     C(xi2, xi2dot) of eq. 4 (Luukkonen 2011).
     """
+def dryden_low_altitude(altitude: typing.SupportsFloat | typing.SupportsIndex, w20: typing.SupportsFloat | typing.SupportsIndex) -> DrydenConfig:
+    """
+    MIL-F-8785C low-altitude turbulence at altitude [m] (below 304.8 m) and the wind W20 [m/s] 20 ft above ground: a DrydenConfig.
+    """
 def euler_inertia_matrix(params: QuadrotorParams, euler: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
     """
     J(xi2) = W^T I W [kg m^2].
@@ -2193,16 +3195,17 @@ def riccati_sweep_lti(A: typing.Any, B: typing.Any, weights: TrackingWeights, t_
     """
 def run_regulation(params: QuadrotorParams, controller: RegulationController, control_config: RegulationConfig, allocator_options: AllocatorOptions, sim_config: SimConfig) -> dict:
     """
-    Run a regulation flip (section 6-2) in one call; returns ok, message, steps_run, wall_time_s and the log as arrays.
+    Run a regulation flip (section 6-2) in one call, without the GIL; returns a dict: ok, message, failed_step, steps_run, wall_time_s, metrics (metrics.json's flight figures) and log (the arrays of LOG_FIELDS; None when sim_config.record_log is False).
     """
 def run_tracking(params: QuadrotorParams, tracker: SddreTracker, allocator_options: AllocatorOptions, sim_config: SimConfig) -> dict:
     """
-    Run the SDDRE tracking (section 6-1) forward in one call; the tracker holds the swept gain schedules. Returns ok, message, steps_run, wall_time_s and the log as arrays.
+    Run the SDDRE tracking (section 6-1) forward in one call, without the GIL; the tracker holds the swept gain schedules. Returns the dict of run_regulation.
     """
 def translation_sdc(params: QuadrotorParams, drag: TranslationDragReading = ..., input: TranslationInputReading = ...) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
     """
     (A_t, B_t) of eq. 22.
     """
+LOG_FIELDS: tuple = ({'name': 't', 'cols': 1, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'time [s]', 'csv_columns': ('t'), 'csv_needs_attitude_plant': False}, {'name': 'x', 'cols': 12, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'the 12 states of eq. 5 [m, rad, m/s, rad/s], Euler angles continuous', 'csv_columns': ('x', 'y', 'z', 'phi', 'theta', 'psi', 'dx', 'dy', 'dz', 'dphi', 'dtheta', 'dpsi'), 'csv_needs_attitude_plant': False}, {'name': 'wrench_cmd', 'cols': 4, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'commanded (T, tau) [N, N m]', 'csv_columns': ('T_cmd', 'tau_phi_cmd', 'tau_theta_cmd', 'tau_psi_cmd'), 'csv_needs_attitude_plant': False}, {'name': 'wrench_applied', 'cols': 4, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'wrench rebuilt from the saturated blades [N, N m]', 'csv_columns': ('T', 'tau_phi', 'tau_theta', 'tau_psi'), 'csv_needs_attitude_plant': False}, {'name': 'alpha', 'cols': 4, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'blade angles after saturation [rad]', 'csv_columns': ('alpha1', 'alpha2', 'alpha3', 'alpha4'), 'csv_needs_attitude_plant': False}, {'name': 'ct', 'cols': 4, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'thrust coefficients after saturation [-]', 'csv_columns': ('ct1', 'ct2', 'ct3', 'ct4'), 'csv_needs_attitude_plant': False}, {'name': 'R', 'cols': 9, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'attitude R, row by row (R11, R12, ..., R33) [-]', 'csv_columns': ('R11', 'R12', 'R13', 'R21', 'R22', 'R23', 'R31', 'R32', 'R33'), 'csv_needs_attitude_plant': True}, {'name': 'saturated', 'cols': 4, 'dtype': 'bool', 'presence': 'always', 'tracking_only': False, 'doc': 'per-rotor blade saturation flags', 'csv_columns': ('sat1', 'sat2', 'sat3', 'sat4'), 'csv_needs_attitude_plant': False}, {'name': 'euler_des', 'cols': 3, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': "desired (phi, theta, psi): after eq. 30, or the reference's [rad]", 'csv_columns': ('phi_des', 'theta_des', 'psi_des'), 'csv_needs_attitude_plant': False}, {'name': 'psi', 'cols': 1, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'Psi(R, R_d) of eq. 28 [-]', 'csv_columns': ('psi_error'), 'csv_needs_attitude_plant': False}, {'name': 'det_R', 'cols': 1, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'det R [-]', 'csv_columns': ('det_R'), 'csv_needs_attitude_plant': False}, {'name': 'care_status', 'cols': 1, 'dtype': 'int32', 'presence': 'always', 'tracking_only': False, 'doc': "CareStatus of the step's solve (0 = ok)", 'csv_columns': ('care_status'), 'csv_needs_attitude_plant': False}, {'name': 'reference', 'cols': 12, 'dtype': 'float64', 'presence': 'tracking', 'tracking_only': True, 'doc': 'the reference x_ref(t) in eq. 5 order (tracking runs)', 'csv_columns': ('x_ref', 'y_ref', 'z_ref', 'phi_ref', 'theta_ref', 'psi_ref'), 'csv_needs_attitude_plant': False}, {'name': 'alpha_actual', 'cols': 4, 'dtype': 'float64', 'presence': 'plant', 'tracking_only': False, 'doc': 'actual blade angles (servos, stuck blades) [rad]', 'csv_columns': ('alpha_actual1', 'alpha_actual2', 'alpha_actual3', 'alpha_actual4'), 'csv_needs_attitude_plant': False}, {'name': 'wrench_actual', 'cols': 4, 'dtype': 'float64', 'presence': 'plant', 'tracking_only': False, 'doc': "the wrench of the actual blades, the plant's rotors and faults [N, N m]", 'csv_columns': ('T_actual', 'tau_phi_actual', 'tau_theta_actual', 'tau_psi_actual'), 'csv_needs_attitude_plant': False}, {'name': 'wind', 'cols': 3, 'dtype': 'float64', 'presence': 'plant', 'tracking_only': False, 'doc': 'wind velocity, inertial [m/s]', 'csv_columns': ('wind_x', 'wind_y', 'wind_z'), 'csv_needs_attitude_plant': False}, {'name': 'air_velocity', 'cols': 3, 'dtype': 'float64', 'presence': 'plant', 'tracking_only': False, 'doc': 'velocity relative to the air [m/s]', 'csv_columns': ('v_air_x', 'v_air_y', 'v_air_z'), 'csv_needs_attitude_plant': False}, {'name': 'x_measured', 'cols': 12, 'dtype': 'float64', 'presence': 'sensing', 'tracking_only': False, 'doc': 'the 12 states the controller saw (sensing noise) [m, rad, m/s, rad/s]', 'csv_columns': ('x_meas', 'y_meas', 'z_meas', 'phi_meas', 'theta_meas', 'psi_meas', 'dx_meas', 'dy_meas', 'dz_meas', 'dphi_meas', 'dtheta_meas', 'dpsi_meas'), 'csv_needs_attitude_plant': False}, {'name': 'alpha_rate', 'cols': 4, 'dtype': 'float64', 'presence': 'plant', 'tracking_only': False, 'doc': 'actual blade rates [rad/s]', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'alpha_unsaturated', 'cols': 4, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'blade angles of eq. 21 before saturation [rad]', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'u_t', 'cols': 3, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'translational virtual input [m/s^2]', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'e_R', 'cols': 3, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'geometric attitude error of (R, R_d), section 3 [-]', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'e_Omega', 'cols': 3, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'omega - R^T R_d Omega_d [rad/s]', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'euler_error', 'cols': 3, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'xi2 - euler_des [rad]', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'omega', 'cols': 3, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': "the rate of R's kinematics [rad/s]", 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'orthogonality', 'cols': 1, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': '||R^T R - I||_F [-]', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'gain_held', 'cols': 1, 'dtype': 'bool', 'presence': 'always', 'tracking_only': False, 'doc': 'the last good gain was held (failed solve)', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False})
 STATE_DIM: int = 12
 STATE_NAMES: tuple = ('x', 'y', 'z', 'phi', 'theta', 'psi', 'dx', 'dy', 'dz', 'dphi', 'dtheta', 'dpsi')
 WRENCH_DIM: int = 4

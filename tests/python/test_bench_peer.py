@@ -144,6 +144,7 @@ def test_peer_sweep_matches_vpflip_riccati_sweep(name):
         np.testing.assert_allclose(spline(t), reference.evaluate(t), rtol=0, atol=1e-12)
 
 
+@pytest.mark.bench  # a benchmark script's smoke run: make bench-smoke
 def test_compare_quick_writes_json(tmp_path):
     out = tmp_path / "bench.json"
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", MPLBACKEND="Agg")

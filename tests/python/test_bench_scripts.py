@@ -15,6 +15,10 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 ENV = dict(os.environ, MPLBACKEND="Agg", OPENBLAS_NUM_THREADS="1")
+#: The benchmark scripts' smoke runs belong to `make bench-smoke` (CI runs it after make test),
+#: which builds the C++ benchmarks first; `make test` deselects them.
+pytestmark = pytest.mark.bench
+BENCH_BUILD = os.environ.get("VPFLIP_BENCH_BUILD", "build/bench")
 
 
 @pytest.mark.parametrize("script,args", [
@@ -30,13 +34,13 @@ def test_python_benchmark_script_runs(script, args):
 
 
 def test_write_benchmarks_quick_smoke(tmp_path):
-    build = ROOT / "build" / "cpp"
-    if not (build / "bench" / "vpflip_bench").is_file() or not (build / "bench" / "vpflip_latency").is_file():
-        pytest.skip("the C++ benchmarks are not built (make test builds them before the Python tests)")
+    build = ROOT / BENCH_BUILD
+    for exe in ("vpflip_bench", "vpflip_latency"):
+        assert (build / "bench" / exe).is_file(), f"{BENCH_BUILD}/bench/{exe} is not built: run make bench-smoke"
     out = Path("build") / "test-benchmarks" / "BENCHMARKS.md"
     (ROOT / out).unlink(missing_ok=True)
     r = subprocess.run([sys.executable, str(ROOT / "bench" / "write_benchmarks.py"), "--quick", "--no-build",
-                        "--build-dir", "build/cpp", "--out", str(out)], capture_output=True, text=True,
+                        "--build-dir", BENCH_BUILD, "--out", str(out)], capture_output=True, text=True,
                        timeout=600, env=ENV, cwd=ROOT)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     text = (ROOT / out).read_text()

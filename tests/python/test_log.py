@@ -19,7 +19,7 @@ def short_run():
 def test_the_log_has_the_cores_fields_and_the_named_state_slots(short_run):
     log = short_run.log
     assert isinstance(log, vpflip.Log)
-    assert [f["name"] for f in vpflip.LOG_FIELDS if not f["tracking_only"]] == list(log)
+    assert [f["name"] for f in vpflip.LOG_FIELDS if f["presence"] == "always"] == list(log)
     x = log["x"]
     assert log.rows == x.shape[0] == 2501
     np.testing.assert_array_equal(log.position, x[:, POSITION])

@@ -59,3 +59,14 @@ def test_design_entry_points_are_top_level():
                                                                                    "flip.enabled": False}))
     assert run.ok and run.metrics["steps"] == 500
     assert isinstance(vpflip.ScenarioError("x"), ValueError)
+
+
+def test_make_help_lists_every_target_with_one_line():
+    makefile = (ROOT / "Makefile").read_text()
+    phony = set(re.search(r"^\.PHONY:((?:.*\\\n)*.*)$", makefile, flags=re.M).group(1).replace("\\", " ").split())
+    r = subprocess.run(["make", "-s", "help"], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    listed = {line.split()[1] for line in r.stdout.splitlines() if line.strip().startswith("make ")}
+    assert phony <= listed, f"targets without a help line: {sorted(phony - listed)}"
+    for line in r.stdout.splitlines():
+        assert len(line.split(None, 2)) == 3, f"no description: {line!r}"

@@ -3,6 +3,8 @@
 #include "care_problems.hpp"
 #include <vpflip/support/heap_counter.hpp>
 
+#include "numbers.hpp"
+
 #include <gtest/gtest.h>
 #include <vpflip/errors.hpp>
 #include <vpflip/model.hpp>
@@ -22,7 +24,7 @@ namespace {
 
 using namespace vpflip::test_support;  // fixtures and the names they use
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using vpflip::test_support::kNaN;
 
 // ---------------------------------------------------------------------------------------------
 

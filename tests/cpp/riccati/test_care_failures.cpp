@@ -2,6 +2,8 @@
 // quantity and value, ill-posed problems with their reason, the throwing convenience functions.
 #include "care_problems.hpp"
 
+#include "numbers.hpp"
+
 #include <gtest/gtest.h>
 #include <vpflip/errors.hpp>
 #include <vpflip/model.hpp>
@@ -20,7 +22,7 @@ namespace {
 
 using namespace vpflip::test_support;  // fixtures and the names they use
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using vpflip::test_support::kNaN;
 
 // --- failures ------------------------------------------------------------------------------
 
