@@ -8,7 +8,7 @@ import enum
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActuatorConfig', 'AllocationMode', 'AllocationResult', 'AllocatorOptions', 'AttitudeInputMatrixReading', 'AttitudeIntegrator', 'AttitudeSdreConfig', 'CareMethod', 'CareOptions', 'CareReport', 'CareSolver', 'CareStatus', 'CtPrevSource', 'DesiredAttitudeConfig', 'DreLinearSolver', 'DreMethod', 'DreOptions', 'DreStorage', 'DreSubsystem', 'DrydenConfig', 'DrydenTurbulence', 'EffectsConfig', 'EulerModel', 'FaultConfig', 'FixedPointSolver', 'FlipAxis', 'FlipProfile', 'FlipSample', 'FlipSchedule', 'GainSchedule', 'Gust', 'InvalidArgument', 'KLiftReading', 'LOG_FIELDS', 'LambdaGuard', 'LambdaStatus', 'LeeConfig', 'MismatchConfig', 'PaperSO3Model', 'PlantModel', 'QuadrotorParams', 'ReferenceTrajectory', 'RegulationConfig', 'RegulationController', 'RigidBodyModel', 'RotorFault', 'STATE_DIM', 'STATE_NAMES', 'SddreTracker', 'SddreTrackerConfig', 'SddreTrackerOutput', 'SensingConfig', 'SimConfig', 'SolverError', 'StateIndex', 'StatefulAllocator', 'ThetaDesReading', 'ThrustProjectionReading', 'TrackingWeights', 'TranslationDragReading', 'TranslationInputReading', 'TranslationLqrConfig', 'VariablePitchAllocator', 'WRENCH_DIM', 'WRENCH_NAMES', 'WindConfig', 'WrenchIndex', 'YawLaw', 'attitude_sdc', 'care', 'care_relative_residual', 'care_status_message', 'control_step_latency', 'coriolis_matrix', 'dryden_low_altitude', 'euler_inertia_matrix', 'euler_rate_matrix', 'lee_control', 'riccati_sweep', 'riccati_sweep_lti', 'run_regulation', 'run_tracking', 'so3', 'translation_sdc']
+__all__: list[str] = ['ActuatorConfig', 'AllocationMode', 'AllocationResult', 'AllocatorOptions', 'AttitudeInputMatrixReading', 'AttitudeIntegrator', 'AttitudeSdreConfig', 'CARE_MAX_STATES', 'CareMethod', 'CareOptions', 'CareReport', 'CareSolver', 'CareSolverDynamic', 'CareStatus', 'CtPrevSource', 'DesiredAttitudeConfig', 'DreLinearSolver', 'DreMethod', 'DreOptions', 'DreStorage', 'DreSubsystem', 'DrydenConfig', 'DrydenTurbulence', 'EffectsConfig', 'EulerModel', 'FaultConfig', 'FixedPointSolver', 'FlipAxis', 'FlipProfile', 'FlipSample', 'FlipSchedule', 'GainSchedule', 'Gust', 'InvalidArgument', 'KLiftReading', 'LOG_FIELDS', 'LambdaGuard', 'LambdaStatus', 'LeeConfig', 'MismatchConfig', 'PaperSO3Model', 'PlantModel', 'QuadrotorParams', 'ReferenceTrajectory', 'RegulationConfig', 'RegulationController', 'RigidBodyModel', 'RotorFault', 'STATE_DIM', 'STATE_NAMES', 'SddreTracker', 'SddreTrackerConfig', 'SddreTrackerOutput', 'SensingConfig', 'SimConfig', 'SolverError', 'StateIndex', 'StatefulAllocator', 'ThetaDesReading', 'ThrustProjectionReading', 'TrackingWeights', 'TranslationDragReading', 'TranslationInputReading', 'TranslationLqrConfig', 'VariablePitchAllocator', 'WRENCH_DIM', 'WRENCH_NAMES', 'WindConfig', 'WrenchIndex', 'YawLaw', 'attitude_sdc', 'care', 'care_relative_residual', 'care_status_message', 'control_step_latency', 'coriolis_matrix', 'dryden_low_altitude', 'euler_inertia_matrix', 'euler_rate_matrix', 'lee_control', 'riccati_sweep', 'riccati_sweep_lti', 'run_regulation', 'run_tracking', 'so3', 'translation_sdc']
 class SolverError(RuntimeError):
     pass
 class InvalidArgument(ValueError):
@@ -1013,7 +1013,7 @@ class CareStatus:
     
       R_NOT_POSITIVE_DEFINITE
     
-      Q_NOT_POSITIVE_SEMIDEFINITE
+      Q_NOT_SYMMETRIC
     
       NOT_STABILIZABLE
     
@@ -1032,6 +1032,8 @@ class CareStatus:
       NOT_POSITIVE_SEMIDEFINITE
     
       NOT_STABILIZING
+    
+      WRONG_SIZE
     """
     IMAGINARY_AXIS_EIGENVALUES: typing.ClassVar[CareStatus]
     NON_FINITE_INPUT: typing.ClassVar[CareStatus]
@@ -1042,11 +1044,12 @@ class CareStatus:
     NO_CONVERGENCE: typing.ClassVar[CareStatus]
     NO_WARM_START: typing.ClassVar[CareStatus]
     OK: typing.ClassVar[CareStatus]
-    Q_NOT_POSITIVE_SEMIDEFINITE: typing.ClassVar[CareStatus]
+    Q_NOT_SYMMETRIC: typing.ClassVar[CareStatus]
     RESIDUAL_TOO_LARGE: typing.ClassVar[CareStatus]
     R_NOT_POSITIVE_DEFINITE: typing.ClassVar[CareStatus]
     SINGULAR_ITERATION: typing.ClassVar[CareStatus]
     WARM_START_NOT_STABILIZING: typing.ClassVar[CareStatus]
+    WRONG_SIZE: typing.ClassVar[CareStatus]
     __members__: typing.ClassVar[dict[str, CareStatus]]
     @typing.overload
     def __eq__(self, other: CareStatus) -> bool:
@@ -1296,15 +1299,18 @@ class CareSolver:
     @property
     def K(self) -> numpy.typing.NDArray[numpy.float64]:
         """
-        gain R^-1 B^T X of the last successful solve (3, 6)
+        gain R^-1 B^T X of the last successful solve (m, n)
         """
     @property
     def X(self) -> numpy.typing.NDArray[numpy.float64]:
         """
-        stabilizing solution of the last successful solve (6, 6)
+        stabilizing solution of the last successful solve (n, n)
         """
     @property
     def has_solution(self) -> bool:
+        ...
+    @property
+    def inputs(self) -> int:
         ...
     @property
     def ok(self) -> bool:
@@ -1314,6 +1320,56 @@ class CareSolver:
         ...
     @property
     def report(self) -> CareReport:
+        ...
+    @property
+    def states(self) -> int:
+        ...
+    @property
+    def status(self) -> CareStatus:
+        ...
+class CareSolverDynamic:
+    """
+    The CARE solver for any size: states in [1, 12], inputs in [1, states], fixed at construction. The same methods and checks as CareSolver; inputs of another shape give CareStatus.WRONG_SIZE.
+    """
+    def __init__(self, states: typing.SupportsInt | typing.SupportsIndex, inputs: typing.SupportsInt | typing.SupportsIndex, options: CareOptions = ...) -> None:
+        ...
+    def reset(self) -> None:
+        """
+        Forget the previous solution (next solve is cold).
+        """
+    def set_options(self, options: CareOptions) -> None:
+        ...
+    def solve(self, A: typing.Any, B: typing.Any, Q: typing.Any, R: typing.Any) -> CareStatus:
+        """
+        Solve A^T X + X A - X B R^-1 B^T X + Q = 0; returns the status.
+        """
+    @property
+    def K(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        gain R^-1 B^T X of the last successful solve (m, n)
+        """
+    @property
+    def X(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        stabilizing solution of the last successful solve (n, n)
+        """
+    @property
+    def has_solution(self) -> bool:
+        ...
+    @property
+    def inputs(self) -> int:
+        ...
+    @property
+    def ok(self) -> bool:
+        ...
+    @property
+    def options(self) -> CareOptions:
+        ...
+    @property
+    def report(self) -> CareReport:
+        ...
+    @property
+    def states(self) -> int:
         ...
     @property
     def status(self) -> CareStatus:
@@ -3327,7 +3383,7 @@ def attitude_sdc(params: QuadrotorParams, euler: typing.Any, euler_rate: typing.
     """
 def care(A: typing.Any, B: typing.Any, Q: typing.Any, R: typing.Any, *, options: CareOptions = ...) -> numpy.typing.NDArray[numpy.float64]:
     """
-    Stabilizing solution X (6, 6) of A^T X + X A - X B R^-1 B^T X + Q = 0 for A (6, 6), B (6, 3), Q (6, 6) symmetric PSD, R (3, 3) symmetric PD, with the compiled solver the controllers use. Raises ValueError (vpflip.InvalidArgument) for invalid input and RuntimeError (vpflip.SolverError) when no stabilizing solution exists.
+    Stabilizing solution X (n, n) of A^T X + X A - X B R^-1 B^T X + Q = 0 for A (n, n), B (n, m), Q (n, n) symmetric (semidefinite or indefinite), R (m, m) symmetric PD, with n <= 12 and 1 <= m <= n (a number is a 1 x 1 matrix). The 6x3 problem goes to the fixed-size solver the controllers use, the rest to the dynamic-size one. Raises ValueError (vpflip.InvalidArgument) for invalid input and RuntimeError (vpflip.SolverError) when no stabilizing solution exists, with the reason.
     """
 def care_relative_residual(A: typing.Any, B: typing.Any, Q: typing.Any, R: typing.Any, X: typing.Any) -> float:
     """
@@ -3384,6 +3440,7 @@ def translation_sdc(params: QuadrotorParams, drag: TranslationDragReading = ...,
     """
     (A_t, B_t) of eq. 22.
     """
+CARE_MAX_STATES: int = 12
 LOG_FIELDS: tuple = ({'name': 't', 'cols': 1, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'time [s]', 'csv_columns': ('t'), 'csv_needs_attitude_plant': False}, {'name': 'x', 'cols': 12, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'the 12 states of eq. 5 [m, rad, m/s, rad/s], Euler angles continuous', 'csv_columns': ('x', 'y', 'z', 'phi', 'theta', 'psi', 'dx', 'dy', 'dz', 'dphi', 'dtheta', 'dpsi'), 'csv_needs_attitude_plant': False}, {'name': 'wrench_cmd', 'cols': 4, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'commanded (T, tau) [N, N m]', 'csv_columns': ('T_cmd', 'tau_phi_cmd', 'tau_theta_cmd', 'tau_psi_cmd'), 'csv_needs_attitude_plant': False}, {'name': 'wrench_applied', 'cols': 4, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'wrench rebuilt from the saturated blades [N, N m]', 'csv_columns': ('T', 'tau_phi', 'tau_theta', 'tau_psi'), 'csv_needs_attitude_plant': False}, {'name': 'alpha', 'cols': 4, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'blade angles after saturation [rad]', 'csv_columns': ('alpha1', 'alpha2', 'alpha3', 'alpha4'), 'csv_needs_attitude_plant': False}, {'name': 'ct', 'cols': 4, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'thrust coefficients after saturation [-]', 'csv_columns': ('ct1', 'ct2', 'ct3', 'ct4'), 'csv_needs_attitude_plant': False}, {'name': 'R', 'cols': 9, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'attitude R, row by row (R11, R12, ..., R33) [-]', 'csv_columns': ('R11', 'R12', 'R13', 'R21', 'R22', 'R23', 'R31', 'R32', 'R33'), 'csv_needs_attitude_plant': True}, {'name': 'saturated', 'cols': 4, 'dtype': 'bool', 'presence': 'always', 'tracking_only': False, 'doc': 'per-rotor blade saturation flags', 'csv_columns': ('sat1', 'sat2', 'sat3', 'sat4'), 'csv_needs_attitude_plant': False}, {'name': 'euler_des', 'cols': 3, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': "desired (phi, theta, psi): after eq. 30, or the reference's [rad]", 'csv_columns': ('phi_des', 'theta_des', 'psi_des'), 'csv_needs_attitude_plant': False}, {'name': 'psi', 'cols': 1, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'Psi(R, R_d) of eq. 28 [-]', 'csv_columns': ('psi_error'), 'csv_needs_attitude_plant': False}, {'name': 'det_R', 'cols': 1, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'det R [-]', 'csv_columns': ('det_R'), 'csv_needs_attitude_plant': False}, {'name': 'care_status', 'cols': 1, 'dtype': 'int32', 'presence': 'always', 'tracking_only': False, 'doc': "CareStatus of the step's solve (0 = ok)", 'csv_columns': ('care_status'), 'csv_needs_attitude_plant': False}, {'name': 'reference', 'cols': 12, 'dtype': 'float64', 'presence': 'tracking', 'tracking_only': True, 'doc': 'the reference x_ref(t) in eq. 5 order (tracking runs)', 'csv_columns': ('x_ref', 'y_ref', 'z_ref', 'phi_ref', 'theta_ref', 'psi_ref'), 'csv_needs_attitude_plant': False}, {'name': 'alpha_actual', 'cols': 4, 'dtype': 'float64', 'presence': 'plant', 'tracking_only': False, 'doc': 'actual blade angles (servos, stuck blades) [rad]', 'csv_columns': ('alpha_actual1', 'alpha_actual2', 'alpha_actual3', 'alpha_actual4'), 'csv_needs_attitude_plant': False}, {'name': 'wrench_actual', 'cols': 4, 'dtype': 'float64', 'presence': 'plant', 'tracking_only': False, 'doc': "the wrench of the actual blades, the plant's rotors and faults [N, N m]", 'csv_columns': ('T_actual', 'tau_phi_actual', 'tau_theta_actual', 'tau_psi_actual'), 'csv_needs_attitude_plant': False}, {'name': 'wind', 'cols': 3, 'dtype': 'float64', 'presence': 'plant', 'tracking_only': False, 'doc': 'wind velocity, inertial [m/s]', 'csv_columns': ('wind_x', 'wind_y', 'wind_z'), 'csv_needs_attitude_plant': False}, {'name': 'air_velocity', 'cols': 3, 'dtype': 'float64', 'presence': 'plant', 'tracking_only': False, 'doc': 'velocity relative to the air [m/s]', 'csv_columns': ('v_air_x', 'v_air_y', 'v_air_z'), 'csv_needs_attitude_plant': False}, {'name': 'x_measured', 'cols': 12, 'dtype': 'float64', 'presence': 'sensing', 'tracking_only': False, 'doc': 'the 12 states the controller saw (sensing noise) [m, rad, m/s, rad/s]', 'csv_columns': ('x_meas', 'y_meas', 'z_meas', 'phi_meas', 'theta_meas', 'psi_meas', 'dx_meas', 'dy_meas', 'dz_meas', 'dphi_meas', 'dtheta_meas', 'dpsi_meas'), 'csv_needs_attitude_plant': False}, {'name': 'alpha_rate', 'cols': 4, 'dtype': 'float64', 'presence': 'plant', 'tracking_only': False, 'doc': 'actual blade rates [rad/s]', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'alpha_unsaturated', 'cols': 4, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'blade angles of eq. 21 before saturation [rad]', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'u_t', 'cols': 3, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'translational virtual input [m/s^2]', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'e_R', 'cols': 3, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'geometric attitude error of (R, R_d), section 3 [-]', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'e_Omega', 'cols': 3, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'omega - R^T R_d Omega_d [rad/s]', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'euler_error', 'cols': 3, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': 'xi2 - euler_des [rad]', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'omega', 'cols': 3, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': "the rate of R's kinematics [rad/s]", 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'orthogonality', 'cols': 1, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': '||R^T R - I||_F [-]', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'gain_held', 'cols': 1, 'dtype': 'bool', 'presence': 'always', 'tracking_only': False, 'doc': 'the last good gain was held (failed solve)', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'sdc_singular', 'cols': 1, 'dtype': 'bool', 'presence': 'always', 'tracking_only': False, 'doc': 'no SDC pair at the step: the Euler singularity of eq. 23, or a non-finite state', 'csv_columns': tuple(), 'csv_needs_attitude_plant': False}, {'name': 'controllability', 'cols': 1, 'dtype': 'float64', 'presence': 'always', 'tracking_only': False, 'doc': "sigma_min of [B, AB] of the step's SDC pair (NaN: the controller has none) [-]", 'csv_columns': tuple(), 'csv_needs_attitude_plant': False})
 STATE_DIM: int = 12
 STATE_NAMES: tuple = ('x', 'y', 'z', 'phi', 'theta', 'psi', 'dx', 'dy', 'dz', 'dphi', 'dtheta', 'dpsi')

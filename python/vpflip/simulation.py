@@ -11,6 +11,7 @@ import numpy as np
 from vpflip import _core
 from vpflip.core_config import (allocator_options, build, params_from_scenario, regulation_config,
                                 sim_config, tracker_config)
+from vpflip.hover_loop import check_before_run
 from vpflip.log import Log
 from vpflip.metrics import run_metrics
 from vpflip.results import RunResult
@@ -97,6 +98,7 @@ def simulate(scenario: Scenario | str | Path, *, out: str | Path | None = None,
         result.trajectory = traj
     else:
         cfg = build(s)
+        check_before_run(s, cfg.params)  # the sampled hover loop and the flip's settling time
         cfg.sim.record_log = record_log
         controller = _core.RegulationController.__members__[s["scenario"]["controller"].upper()]
         raw = _core.run_regulation(params=cfg.params, controller=controller, control_config=cfg.regulation,

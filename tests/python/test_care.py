@@ -1,6 +1,8 @@
 """The compiled CARE solver (eqs. 26-27) checked two ways: its residual, and SciPy.
 
-``vpflip.care(A, B, Q, R)`` is the solver the controllers use (fixed 6 states, 3 inputs).
+``vpflip.care(A, B, Q, R)`` takes any n <= 12 states and 1 <= m <= n inputs; the controllers'
+size (6 states, 3 inputs) goes to the fixed-size solver they use. The benchmark collection
+(CAREX) against SciPy is in test_care_carex.py.
 """
 
 from __future__ import annotations
@@ -146,10 +148,23 @@ def test_non_positive_definite_r_raises_value_error():
         vpflip.care(A, B, PAPER_Q, np.zeros((3, 3)))
 
 
-def test_indefinite_q_raises_value_error():
+def test_asymmetric_q_raises_value_error_naming_the_entry():
     A, B = vpflip.attitude_sdc(PARAMS, [0.3, 0.2, 0.1], [1.0, 0.0, 0.0])
-    with pytest.raises(ValueError, match="Q must be symmetric positive semidefinite"):
-        vpflip.care(A, B, np.diag([1.0, 1, 1, -1, 0, 0]), np.eye(3))
+    Q = PAPER_Q.copy()
+    Q[0, 4] = 0.25
+    with pytest.raises(ValueError, match=r"Q must be symmetric.*asymmetry 0.25 at \(0, 4\)"):
+        vpflip.care(A, B, Q, np.eye(3))
+
+
+def test_indefinite_q_is_solved_like_scipy():
+    # A small negative weight on a rate keeps the Hamiltonian's dichotomy: the stabilizing
+    # solution exists, is indefinite-weighted, and SciPy finds the same one.
+    A, B = vpflip.attitude_sdc(PARAMS, [0.3, 0.2, 0.1], [1.0, 0.0, 0.0])
+    Q = np.diag([1.0, 1, 1, -1e-3, 0, 0])
+    X = vpflip.care(A, B, Q, np.eye(3))
+    X_ref = scipy.linalg.solve_continuous_are(A, B, Q, np.eye(3))
+    assert np.linalg.norm(X - X_ref) < 1e-9 * np.linalg.norm(X_ref)
+    assert np.max(np.linalg.eigvals(A - B @ B.T @ X).real) < 0
 
 
 def test_non_stabilizable_pair_raises_solver_error():
@@ -182,10 +197,39 @@ def test_unweighted_undamped_modes_raise_solver_error():
 
 def test_shape_errors_name_the_argument():
     A, B = vpflip.attitude_sdc(PARAMS, [0.3, 0.2, 0.1], [1.0, 0.0, 0.0])
-    with pytest.raises(ValueError, match=r"B must have shape \(6, 3\)"):
+    with pytest.raises(ValueError, match=r"R must be \(2, 2\) for B's 2 inputs, got shape \(3, 3\)"):
         vpflip.care(A, B[:, :2], PAPER_Q, np.eye(3))
-    with pytest.raises(ValueError, match=r"R must have shape \(3, 3\)"):
-        vpflip.care(A, B, PAPER_Q, np.eye(2))
+    with pytest.raises(ValueError, match=r"B must have A's 6 rows and 1 to 6 columns, got shape \(5, 3\)"):
+        vpflip.care(A, B[:5], PAPER_Q, np.eye(3))
+    with pytest.raises(ValueError, match=r"A must be square with 1 to 12 states, got shape \(13, 13\)"):
+        vpflip.care(np.eye(13), np.ones((13, 1)), np.eye(13), 1.0)
+    with pytest.raises(ValueError, match=r"B must be a 2-D array, got shape \(6,\)"):
+        vpflip.care(A, B[:, 0], PAPER_Q, 1.0)
+    with pytest.raises(ValueError, match=r"B must have shape \(6, 3\)"):
+        vpflip.CareSolver().solve(A, B[:, :2], PAPER_Q, np.eye(3))
+    solver = vpflip.CareSolverDynamic(states=6, inputs=2)
+    assert solver.solve(A, B, PAPER_Q, np.eye(3)) == vpflip.CareStatus.WRONG_SIZE
+    assert solver.report.quantity == "B"
+
+
+@pytest.mark.parametrize("n, m", [(1, 1), (2, 1), (4, 2), (6, 2), (6, 3), (9, 4), (12, 12)])
+def test_any_size_agrees_with_scipy(n, m):
+    rng = np.random.default_rng(100 * n + m)
+    A = rng.standard_normal((n, n))
+    B = rng.standard_normal((n, m))
+    C = rng.standard_normal((max(1, n // 2), n))
+    Q = C.T @ C  # rank-deficient output weighting
+    R = np.diag(rng.uniform(0.5, 2.0, m))
+    X = vpflip.care(A, B, Q, R)
+    X_ref = scipy.linalg.solve_continuous_are(A, B, Q, R)
+    assert X.shape == (n, n)
+    assert np.linalg.norm(X - X_ref) < 1e-8 * np.linalg.norm(X_ref)
+    assert vpflip.care_relative_residual(A, B, Q, R, X) < 1e-10
+    assert residual_long_double(A, B, Q, R, X) < 1e-10
+    solver = vpflip.CareSolverDynamic(states=n, inputs=m)
+    assert solver.solve(A, B, Q, R) == vpflip.CareStatus.OK
+    assert solver.K.shape == (m, n)
+    assert np.array_equal(solver.X, X) or (n, m) == (6, 3)
 
 
 def test_options_are_validated():

@@ -153,7 +153,8 @@ def test_quiet_prints_nothing_on_success(tmp_path, capsys):
 
 def test_failed_run_exits_1_naming_the_step_and_the_reason(tmp_path, capsys):
     out = tmp_path / "coarse"
-    assert main(["run", "regulation-geometric", "--set", "simulation.dt=0.2", "--no-figures",
+    # dt = 0.05 s passes the hover-loop check (0.098 s) and leaves SO(3) at step 1.
+    assert main(["run", "regulation-geometric", "--set", "simulation.dt=0.05", "--no-figures",
                  "--out", str(out)]) == 1
     err = capsys.readouterr().err
     assert re.search(r"at step \d+ \(t = [0-9.]+ s\)", err), err

@@ -83,10 +83,11 @@ def test_every_validation_error_class_in_a_file_exits_2_before_anything_runs(tmp
     assert not out.exists()
 
 
-@pytest.mark.parametrize("override,step", [("simulation.dt=0.05", "step 1 "),
-                                           ("weights.Q_o=[1e12,1e12,1e12,0,0,0]", "step 1894 ")])
+# weights.Q_o = [1e12, ...] failed here at step 1894 before; it is refused before the run now,
+# since its attitude loop at hover is unstable when sampled every 1 ms (test_hover_loop.py).
+@pytest.mark.parametrize("override,step", [("simulation.dt=0.05", "step 1 ")])
 def test_a_step_too_long_for_the_closed_loop_is_named_as_such(tmp_path, capsys, override, step):
-    # Both left SO(3) inside the RK4 step; the failure names the step size, not a bad R.
+    # It leaves SO(3) inside the RK4 step; the failure names the step size, not a bad R.
     assert main(["run", "regulation-geometric", "--set", override, "--no-figures",
                  "--out", str(tmp_path / "run")]) == 1
     err = capsys.readouterr().err

@@ -13,9 +13,10 @@
 
 namespace vpflip::detail {
 
-template <int K>
-bool DenseLU<K>::compute(const Mat& A) noexcept {
+template <int KC, int MaxK>
+bool DenseLU<KC, MaxK>::compute(const Mat& A) noexcept {
   lu_ = A;
+  const int K = size();  // a compile-time constant when KC is fixed
   double* a = lu_.data();  // column-major: entry (r, c) at a[c * K + r]
   double scale = 0.0;
   for (int i = 0; i < K * K; ++i) scale = std::max(scale, std::abs(a[i]));
@@ -52,8 +53,9 @@ bool DenseLU<K>::compute(const Mat& A) noexcept {
   return true;
 }
 
-template <int K>
-void DenseLU<K>::solve_column(double* b) const noexcept {
+template <int KC, int MaxK>
+void DenseLU<KC, MaxK>::solve_column(double* b) const noexcept {
+  const int K = size();
   const double* a = lu_.data();
   // P A = L U with the interchanges applied to whole rows: permute b first, then substitute
   // column by column (contiguous axpy loops).
@@ -74,8 +76,9 @@ void DenseLU<K>::solve_column(double* b) const noexcept {
   }
 }
 
-template <int K>
-void DenseLU<K>::solve_column_transposed(double* b) const noexcept {
+template <int KC, int MaxK>
+void DenseLU<KC, MaxK>::solve_column_transposed(double* b) const noexcept {
+  const int K = size();
   // A^T = U^T L^T P: solve U^T y = b, then L^T z = y, then undo the interchanges.
   const double* a = lu_.data();
   for (int k = 0; k < K; ++k) {
@@ -95,15 +98,23 @@ void DenseLU<K>::solve_column_transposed(double* b) const noexcept {
   }
 }
 
-template <int K>
-template <int C>
-void DenseLU<K>::solve_in_place(Eigen::Matrix<double, K, C>& B) const noexcept {
-  if constexpr (C == 1) {
-    solve_column(B.data());
+// Row-major copy of a right-hand side block (at most MaxK rows).
+template <int MaxK, typename Derived>
+using RowMajorCopy =
+    Eigen::Matrix<double, Derived::RowsAtCompileTime, Derived::ColsAtCompileTime,
+                  Derived::ColsAtCompileTime == 1 ? Eigen::ColMajor : Eigen::RowMajor, MaxK,
+                  Derived::MaxColsAtCompileTime>;
+
+template <int KC, int MaxK>
+template <typename Derived>
+void DenseLU<KC, MaxK>::solve_in_place(Eigen::MatrixBase<Derived>& B) const noexcept {
+  const int K = size();
+  if constexpr (Derived::ColsAtCompileTime == 1) {
+    solve_column(B.derived().data());
   } else {
     // Several right-hand sides: work on rows of a row-major copy, so every update is a
     // fixed-length (C) contiguous row operation that vectorizes and unrolls.
-    Eigen::Matrix<double, K, C, Eigen::RowMajor> Y = B;
+    RowMajorCopy<MaxK, Derived> Y = B;
     for (int k = 0; k < K; ++k) {
       if (piv_[k] != k) Y.row(k).swap(Y.row(piv_[k]));
     }
@@ -124,14 +135,15 @@ void DenseLU<K>::solve_in_place(Eigen::Matrix<double, K, C>& B) const noexcept {
   }
 }
 
-template <int K>
-template <int C>
-void DenseLU<K>::solve_transposed_in_place(Eigen::Matrix<double, K, C>& B) const noexcept {
-  if constexpr (C == 1) {
-    solve_column_transposed(B.data());
+template <int KC, int MaxK>
+template <typename Derived>
+void DenseLU<KC, MaxK>::solve_transposed_in_place(Eigen::MatrixBase<Derived>& B) const noexcept {
+  const int K = size();
+  if constexpr (Derived::ColsAtCompileTime == 1) {
+    solve_column_transposed(B.derived().data());
   } else {
     // A^T = U^T L^T P, row operations on a row-major copy as in solve_in_place.
-    Eigen::Matrix<double, K, C, Eigen::RowMajor> Y = B;
+    RowMajorCopy<MaxK, Derived> Y = B;
     for (int k = 0; k < K; ++k) {
       for (int r = 0; r < k; ++r) {
         const double u = lu_(r, k);
@@ -152,15 +164,17 @@ void DenseLU<K>::solve_transposed_in_place(Eigen::Matrix<double, K, C>& B) const
   }
 }
 
-template <int K>
-double DenseLU<K>::log_abs_det() const noexcept {
+template <int KC, int MaxK>
+double DenseLU<KC, MaxK>::log_abs_det() const noexcept {
+  const int K = size();
   double s = 0.0;
   for (int k = 0; k < K; ++k) s -= std::log(std::abs(inv_diag_[k]));
   return s;
 }
 
-template <int K>
-double DenseLU<K>::pivot_ratio() const noexcept {
+template <int KC, int MaxK>
+double DenseLU<KC, MaxK>::pivot_ratio() const noexcept {
+  const int K = size();
   double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
   for (int k = 0; k < K; ++k) {
     const double u = 1.0 / std::abs(inv_diag_[k]);

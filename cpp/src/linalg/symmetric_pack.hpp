@@ -17,10 +17,13 @@ constexpr int packed_size() noexcept {
   return N * (N + 1) / 2;
 }
 
-/// Index of (i, j), i <= j, among the upper-triangular entries of an N x N matrix, row by row.
+/// Index of (i, j), i <= j, among the upper-triangular entries of an n x n matrix, row by row.
+constexpr int packed_index(int n, int i, int j) noexcept {
+  return i * n - (i * (i - 1)) / 2 + (j - i);
+}
 template <int N>
 constexpr int packed_index(int i, int j) noexcept {
-  return i * N - (i * (i - 1)) / 2 + (j - i);
+  return packed_index(N, i, j);
 }
 
 /// The inverse map: packed entry k is (row[k], col[k]), row[k] <= col[k].
@@ -50,21 +53,24 @@ static_assert(kPackedEntries<6>.row[6] == 1 && kPackedEntries<6>.col[6] == 1 &&
               "the entry table is the inverse of packed_index");
 
 /// y[k] = S(row[k], col[k]) for the P upper-triangle entries of S (the lower one is not read).
+/// N = Eigen::Dynamic takes the size from S.
 // (Nested loops rather than the entry table: with N fixed they unroll to constant offsets, where
 // table lookups cost the CARE's Newton steps 6 % more instructions, callgrind.)
 template <int N, typename Derived>
 inline void pack_upper(const Eigen::MatrixBase<Derived>& S, double* y) noexcept {
+  const int n = N == Eigen::Dynamic ? static_cast<int>(S.rows()) : N;
   int k = 0;
-  for (int i = 0; i < N; ++i)
-    for (int j = i; j < N; ++j) y[k++] = S(i, j);
+  for (int i = 0; i < n; ++i)
+    for (int j = i; j < n; ++j) y[k++] = S(i, j);
 }
 
 /// The symmetric S with upper triangle y: S(row[k], col[k]) = S(col[k], row[k]) = y[k].
 template <int N, typename Derived>
 inline void unpack_symmetric(const double* y, Eigen::MatrixBase<Derived>& S) noexcept {
+  const int n = N == Eigen::Dynamic ? static_cast<int>(S.rows()) : N;
   int k = 0;
-  for (int i = 0; i < N; ++i)
-    for (int j = i; j < N; ++j) S(i, j) = S(j, i) = y[k++];
+  for (int i = 0; i < n; ++i)
+    for (int j = i; j < n; ++j) S(i, j) = S(j, i) = y[k++];
 }
 
 }  // namespace vpflip::linalg

@@ -18,11 +18,13 @@ constexpr double kUncontrollableTolerance = 1e-7;
 // H = [[A, -G], [-Q, -A^T]] of the problem in w (G = B R^-1 B^T = W^T W).
 template <int N, int M>
 void build_hamiltonian(Workspace<N, M>& w) noexcept {
+  const int n = w.n();
   w.G.noalias() = w.W.transpose() * w.W;  // G = B R^-1 B^T
-  w.H.template topLeftCorner<N, N>() = w.A;
-  w.H.template topRightCorner<N, N>() = -w.G;
-  w.H.template bottomLeftCorner<N, N>() = -w.Q;
-  w.H.template bottomRightCorner<N, N>() = -w.A.transpose();
+  w.H.resize(2 * n, 2 * n);
+  w.H.template topLeftCorner<N, N>(n, n) = w.A;
+  w.H.template topRightCorner<N, N>(n, n) = -w.G;
+  w.H.template bottomLeftCorner<N, N>(n, n) = -w.Q;
+  w.H.template bottomRightCorner<N, N>(n, n) = -w.A.transpose();
 }
 
 }  // namespace
@@ -30,6 +32,7 @@ void build_hamiltonian(Workspace<N, M>& w) noexcept {
 template <int N, int M>
 CareStatus diagnose(Workspace<N, M>& w, CareStatus numerical_failure) noexcept {
   using MatA = typename Workspace<N, M>::MatA;
+  const int n = w.n();
   // Stabilizability (PBH): sigma_min([A - lambda I, B]) > 0 for every eigenvalue with Re >= 0.
   // sigma_min > delta  <=>  P = T T^* - delta^2 I > 0 with T = [A - lambda I, B]; for
   // lambda = a + i b, T T^* = Ar Ar^T + b^2 I + B B^T + i b (Ar - Ar^T), Ar = A - a I, and the
@@ -39,10 +42,10 @@ CareStatus diagnose(Workspace<N, M>& w, CareStatus numerical_failure) noexcept {
     if (w.schur_n.info() == Eigen::Success) {
       const MatA& T = w.schur_n.matrixT();
       // Eigenvalues (re, im >= 0) from the 1x1 and 2x2 diagonal blocks.
-      Eigen::Matrix<double, N, 1> lam_re, lam_im;
+      typename Workspace<N, M>::VecN lam_re(n), lam_im(n);
       int count = 0;
-      for (int i = 0; i < N;) {
-        if (i + 1 < N && T(i + 1, i) != 0.0) {
+      for (int i = 0; i < n;) {
+        if (i + 1 < n && T(i + 1, i) != 0.0) {
           const double p = 0.5 * (T(i, i) + T(i + 1, i + 1));
           const double h = 0.5 * (T(i, i) - T(i + 1, i + 1));
           const double disc = h * h + T(i, i + 1) * T(i + 1, i);
@@ -72,10 +75,11 @@ CareStatus diagnose(Workspace<N, M>& w, CareStatus numerical_failure) noexcept {
         MatA Pr = Ar * Ar.transpose();
         Pr.noalias() += w.B * w.B.transpose();
         Pr.diagonal().array() += im * im - delta * delta;
-        w.Z.template topLeftCorner<N, N>() = Pr;
-        w.Z.template bottomRightCorner<N, N>() = Pr;
-        w.Z.template bottomLeftCorner<N, N>() = im * (Ar - Ar.transpose());
-        w.Z.template topRightCorner<N, N>() = -im * (Ar - Ar.transpose());
+        w.Z.resize(2 * n, 2 * n);
+        w.Z.template topLeftCorner<N, N>(n, n) = Pr;
+        w.Z.template bottomRightCorner<N, N>(n, n) = Pr;
+        w.Z.template bottomLeftCorner<N, N>(n, n) = im * (Ar - Ar.transpose());
+        w.Z.template topRightCorner<N, N>(n, n) = -im * (Ar - Ar.transpose());
         w.llt_2n.compute(w.Z);
         if (w.llt_2n.info() != Eigen::Success) return CareStatus::kNotStabilizable;
       }
@@ -88,8 +92,8 @@ CareStatus diagnose(Workspace<N, M>& w, CareStatus numerical_failure) noexcept {
     build_hamiltonian(w);
     w.schur_2n.compute(w.H, false);
     if (w.schur_2n.info() == Eigen::Success) {
-      Eigen::Matrix<double, 2 * N, 1> re;
-      schur_real_parts<2 * N>(w.schur_2n.matrixT(), re);
+      typename Workspace<N, M>::VecH re(2 * n);
+      schur_real_parts(w.schur_2n.matrixT(), re);
       if ((re.cwiseAbs().array() <= kAxisTolerance * w.H.norm()).any()) {
         return CareStatus::kImaginaryAxisEigenvalues;
       }
@@ -98,6 +102,9 @@ CareStatus diagnose(Workspace<N, M>& w, CareStatus numerical_failure) noexcept {
   return numerical_failure;
 }
 
-template CareStatus diagnose<6, 3>(Workspace<6, 3>&, CareStatus) noexcept;
+#define VPFLIP_CARE_DIAGNOSE_INSTANTIATE(N, M) \
+  template CareStatus diagnose<N, M>(Workspace<N, M>&, CareStatus) noexcept;
+VPFLIP_CARE_SIZES(VPFLIP_CARE_DIAGNOSE_INSTANTIATE)
+#undef VPFLIP_CARE_DIAGNOSE_INSTANTIATE
 
 }  // namespace vpflip::care_impl

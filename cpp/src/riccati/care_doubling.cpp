@@ -22,15 +22,16 @@ CareStatus run_doubling(Workspace<N, M>& w, const CareOptions& o, int& iteration
   //   E+ = E (I + G H)^-1 E, G+ = G + E (I + G H)^-1 G E^T, H+ = H + E^T H (I + G H)^-1 E,
   // H_k -> X and E_k -> 0 quadratically unless the Hamiltonian has imaginary-axis eigenvalues.
   iterations = 0;
+  const int n = w.n();
   // gamma: geometric mean of the Hamiltonian eigenvalue moduli, |det H|^(1/2N), which
   // balances the Cayley factors of the fastest and slowest closed-loop modes.
   build_jh(w);  // J H: same determinant as H
   const bool det_ok = w.lu_2n.compute(w.Z);
   const double logdet = det_ok ? w.lu_2n.log_abs_det() : 0.0;
-  double gamma = det_ok ? std::exp(logdet / (2 * N)) : 1.0;
+  double gamma = det_ok ? std::exp(logdet / (2 * n)) : 1.0;
   if (!(gamma > 0.0) || !std::isfinite(gamma)) gamma = 1.0;
   using MatA = typename Workspace<N, M>::MatA;
-  const MatA I = MatA::Identity();
+  const MatA I = MatA::Identity(n, n);
   // A_g must be well conditioned: move gamma off the eigenvalues of A.
   bool conditioned = false;
   for (int attempt = 0; attempt < 6; ++attempt) {
@@ -57,8 +58,8 @@ CareStatus run_doubling(Workspace<N, M>& w, const CareOptions& o, int& iteration
   w.T1 = w.Hk.transpose();
   w.lu_n.solve_in_place(w.T1);             // W_g^-1 Q A_g^-1
   w.Hk = w.T1;
-  symmetrize<N>(w.Gk);
-  symmetrize<N>(w.Hk);
+  symmetrize(w.Gk);
+  symmetrize(w.Hk);
   w.Gk *= 2.0 * gamma;
   w.Hk *= 2.0 * gamma;
   bool converged = false;
@@ -77,8 +78,8 @@ CareStatus run_doubling(Workspace<N, M>& w, const CareOptions& o, int& iteration
     w.Hk.noalias() += w.T3 * w.T1;
     w.T3.noalias() = w.E * w.T1;
     w.E = w.T3;
-    symmetrize<N>(w.Gk);
-    symmetrize<N>(w.Hk);
+    symmetrize(w.Gk);
+    symmetrize(w.Hk);
     const double ne = norm1(w.E);
     if (!std::isfinite(ne) || !w.Hk.allFinite()) return CareStatus::kSingularIteration;
     if (ne <= kDoublingTolerance) {
@@ -92,6 +93,9 @@ CareStatus run_doubling(Workspace<N, M>& w, const CareOptions& o, int& iteration
   return CareStatus::kOk;
 }
 
-template CareStatus run_doubling<6, 3>(Workspace<6, 3>&, const CareOptions&, int&) noexcept;
+#define VPFLIP_CARE_DOUBLING_INSTANTIATE(N, M) \
+  template CareStatus run_doubling<N, M>(Workspace<N, M>&, const CareOptions&, int&) noexcept;
+VPFLIP_CARE_SIZES(VPFLIP_CARE_DOUBLING_INSTANTIATE)
+#undef VPFLIP_CARE_DOUBLING_INSTANTIATE
 
 }  // namespace vpflip::care_impl

@@ -1,7 +1,8 @@
 #pragma once
 // Private: the pieces the CARE sources (cpp/src/riccati/care_*.cpp) share. CareSolverT
 // (riccati/care.hpp) keeps its data in a detail::CareWorkspace; the algorithms are free function
-// templates over it, each defined in the file of its concept and instantiated there for <6, 3>:
+// templates over it, each defined in the file of its concept and instantiated there for every
+// size of VPFLIP_CARE_SIZES (6x3, and the dynamic size):
 //   care_solver.cpp    validate_inputs, evaluate, the candidate checks, run_method, solve()
 //   care_newton.cpp    run_newton (warm Newton-Kleinman and the polishing of cold results)
 //   care_sign.cpp      run_sign (matrix sign function)
@@ -24,7 +25,9 @@
 //    at 1 kHz), with the 21x21 Lyapunov LU reused across steps (chord steps, ~2.7 substitutions
 //    and ~0.1 factorizations per step). Small LUs are hand-written (DenseLU): Eigen's
 //    PartialPivLU spends most of its time in blocked kernels at these sizes.
-//  - All workspace is fixed-size and lives in the solver; nothing below allocates.
+//  - All workspace is fixed-size (or dynamic with fixed storage) and lives in the solver;
+//    nothing below allocates. Sizes are taken from the matrices (rows()), which are
+//    compile-time constants for the fixed sizes, so those loops still unroll.
 
 #include <vpflip/riccati/care.hpp>
 
@@ -37,12 +40,16 @@ namespace vpflip::care_impl {
 template <int N, int M>
 using Workspace = detail::CareWorkspace<N, M>;
 
+// Every instantiated size (N, M): X(N, M) for each. Adding a size is one entry here.
+#define VPFLIP_CARE_SIZES(X) X(6, 3) X(Eigen::Dynamic, Eigen::Dynamic)
+
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Real parts of the eigenvalues of a matrix from its real Schur form T (quasi-triangular).
-template <int K>
-void schur_real_parts(const Eigen::Matrix<double, K, K>& T, Eigen::Matrix<double, K, 1>& re) {
+template <typename DerivedT, typename DerivedRe>
+void schur_real_parts(const Eigen::MatrixBase<DerivedT>& T, Eigen::MatrixBase<DerivedRe>& re) {
+  const int K = static_cast<int>(T.rows());
   for (int i = 0; i < K;) {
     if (i + 1 < K && T(i + 1, i) != 0.0) {
       const double p = 0.5 * (T(i, i) + T(i + 1, i + 1));
@@ -60,8 +67,9 @@ void schur_real_parts(const Eigen::Matrix<double, K, K>& T, Eigen::Matrix<double
 }
 
 // S <- (S + S^T) / 2 in place (an expression S = 0.5 * (S + S.transpose()) would alias).
-template <int K>
-void symmetrize(Eigen::Matrix<double, K, K>& S) {
+template <typename Derived>
+void symmetrize(Eigen::MatrixBase<Derived>& S) {
+  const int K = static_cast<int>(S.rows());
   for (int j = 0; j < K; ++j) {
     for (int i = 0; i < j; ++i) {
       const double v = 0.5 * (S(i, j) + S(j, i));
@@ -81,11 +89,13 @@ double norm1(const Eigen::MatrixBase<Derived>& m) {
 // doubling iterations.
 template <int N, int M>
 void build_jh(Workspace<N, M>& w) noexcept {
+  const int n = w.n();
   w.G.noalias() = w.W.transpose() * w.W;
-  w.Z.template topLeftCorner<N, N>() = -w.Q;
-  w.Z.template topRightCorner<N, N>() = -w.A.transpose();
-  w.Z.template bottomLeftCorner<N, N>() = -w.A;
-  w.Z.template bottomRightCorner<N, N>() = w.G;
+  w.Z.resize(2 * n, 2 * n);
+  w.Z.template topLeftCorner<N, N>(n, n) = -w.Q;
+  w.Z.template topRightCorner<N, N>(n, n) = -w.A.transpose();
+  w.Z.template bottomLeftCorner<N, N>(n, n) = -w.A;
+  w.Z.template bottomRightCorner<N, N>(n, n) = w.G;
 }
 
 // --- care_solver.cpp ---------------------------------------------------------------------

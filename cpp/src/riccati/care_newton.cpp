@@ -124,7 +124,10 @@ CareStatus run_newton(Workspace<N, M>& w, const CareOptions& o, CareReport& rep,
   }
 }
 
-template CareStatus run_newton<6, 3>(Workspace<6, 3>&, const CareOptions&, CareReport&, bool,
-                                     int&) noexcept;
+#define VPFLIP_CARE_NEWTON_INSTANTIATE(N, M)                                                  \
+  template CareStatus run_newton<N, M>(Workspace<N, M>&, const CareOptions&, CareReport&, bool, \
+                                       int&) noexcept;
+VPFLIP_CARE_SIZES(VPFLIP_CARE_NEWTON_INSTANTIATE)
+#undef VPFLIP_CARE_NEWTON_INSTANTIATE
 
 }  // namespace vpflip::care_impl

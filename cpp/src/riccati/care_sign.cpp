@@ -22,6 +22,7 @@ CareStatus run_sign(Workspace<N, M>& w, const CareOptions& o, int& iterations) n
   // W <- (W / c + c J W^-1 J) / 2 with the determinant scaling c = |det W|^(1/2N) while far
   // from convergence (Byers 1987; Kenney & Laub 1995).
   iterations = 0;
+  const int n = w.n();
   build_jh(w);  // W = J H
   bool scale = true;
   bool converged = false;
@@ -32,19 +33,19 @@ CareStatus run_sign(Workspace<N, M>& w, const CareOptions& o, int& iterations) n
     const double logdet = w.lu_2n.log_abs_det();
     w.Zinv.setIdentity();
     w.lu_2n.solve_in_place(w.Zinv);
-    const double c = scale ? std::exp(logdet / (2 * N)) : 1.0;
+    const double c = scale ? std::exp(logdet / (2 * n)) : 1.0;
     const double a = 0.5 / c;
     const double b = 0.5 * c;
     // Zn = a Z + b J Zinv J, J M J = [[-M22, M21], [M12, -M11]]; written into w.H as scratch.
-    w.H.template topLeftCorner<N, N>() =
-        a * w.Z.template topLeftCorner<N, N>() - b * w.Zinv.template bottomRightCorner<N, N>();
-    w.H.template topRightCorner<N, N>() =
-        a * w.Z.template topRightCorner<N, N>() + b * w.Zinv.template bottomLeftCorner<N, N>();
-    w.H.template bottomLeftCorner<N, N>() =
-        a * w.Z.template bottomLeftCorner<N, N>() + b * w.Zinv.template topRightCorner<N, N>();
-    w.H.template bottomRightCorner<N, N>() =
-        a * w.Z.template bottomRightCorner<N, N>() - b * w.Zinv.template topLeftCorner<N, N>();
-    symmetrize<2 * N>(w.H);  // keep W exactly symmetric (J H Hamiltonian)
+    w.H.template topLeftCorner<N, N>(n, n) =
+        a * w.Z.template topLeftCorner<N, N>(n, n) - b * w.Zinv.template bottomRightCorner<N, N>(n, n);
+    w.H.template topRightCorner<N, N>(n, n) =
+        a * w.Z.template topRightCorner<N, N>(n, n) + b * w.Zinv.template bottomLeftCorner<N, N>(n, n);
+    w.H.template bottomLeftCorner<N, N>(n, n) =
+        a * w.Z.template bottomLeftCorner<N, N>(n, n) + b * w.Zinv.template topRightCorner<N, N>(n, n);
+    w.H.template bottomRightCorner<N, N>(n, n) =
+        a * w.Z.template bottomRightCorner<N, N>(n, n) - b * w.Zinv.template topLeftCorner<N, N>(n, n);
+    symmetrize(w.H);  // keep W exactly symmetric (J H Hamiltonian)
     w.Zinv = w.H;
     const double nz = norm1(w.Zinv);
     const double change = norm1(w.Zinv - w.Z) / nz;
@@ -66,23 +67,28 @@ CareStatus run_sign(Workspace<N, M>& w, const CareOptions& o, int& iterations) n
   w.dichotomy = true;  // sign(H) exists: no eigenvalue on the imaginary axis
   // sign(H) = -J W. The stable invariant subspace [I; X] satisfies (sign(H) + I) [I; X] = 0:
   // [S12; S22 + I] X = -[S11 + I; S21], i.e. [-W22; W12 + I] X = [W21 - I; -W11].
-  Eigen::Matrix<double, 2 * N, N> lhs;
-  Eigen::Matrix<double, 2 * N, N> rhs;
-  lhs.template topRows<N>() = -w.Z.template bottomRightCorner<N, N>();
-  lhs.template bottomRows<N>() = w.Z.template topRightCorner<N, N>();
-  lhs.template bottomRows<N>().diagonal().array() += 1.0;
-  rhs.template topRows<N>() = w.Z.template bottomLeftCorner<N, N>();
-  rhs.template topRows<N>().diagonal().array() -= 1.0;
-  rhs.template bottomRows<N>() = -w.Z.template topLeftCorner<N, N>();
-  Eigen::HouseholderQR<Eigen::Matrix<double, 2 * N, N>> qr(lhs);
+  using MatHN = detail::CareMat<detail::twice(N), N, 2 * Workspace<N, M>::kMaxN,
+                                Workspace<N, M>::kMaxN>;
+  MatHN lhs(2 * n, n);
+  MatHN rhs(2 * n, n);
+  lhs.template topRows<N>(n) = -w.Z.template bottomRightCorner<N, N>(n, n);
+  lhs.template bottomRows<N>(n) = w.Z.template topRightCorner<N, N>(n, n);
+  lhs.template bottomRows<N>(n).diagonal().array() += 1.0;
+  rhs.template topRows<N>(n) = w.Z.template bottomLeftCorner<N, N>(n, n);
+  rhs.template topRows<N>(n).diagonal().array() -= 1.0;
+  rhs.template bottomRows<N>(n) = -w.Z.template topLeftCorner<N, N>(n, n);
+  Eigen::HouseholderQR<MatHN> qr(lhs);
   const auto Rdiag = qr.matrixQR().diagonal();
   const double rmax = Rdiag.cwiseAbs().maxCoeff();
-  if (!(Rdiag.cwiseAbs().minCoeff() > 2 * N * kEps * rmax)) return CareStatus::kSingularIteration;
+  if (!(Rdiag.cwiseAbs().minCoeff() > 2 * n * kEps * rmax)) return CareStatus::kSingularIteration;
   w.T1 = qr.solve(rhs);
   w.Xc = 0.5 * (w.T1 + w.T1.transpose());
   return w.Xc.allFinite() ? CareStatus::kOk : CareStatus::kSingularIteration;
 }
 
-template CareStatus run_sign<6, 3>(Workspace<6, 3>&, const CareOptions&, int&) noexcept;
+#define VPFLIP_CARE_SIGN_INSTANTIATE(N, M) \
+  template CareStatus run_sign<N, M>(Workspace<N, M>&, const CareOptions&, int&) noexcept;
+VPFLIP_CARE_SIZES(VPFLIP_CARE_SIGN_INSTANTIATE)
+#undef VPFLIP_CARE_SIGN_INSTANTIATE
 
 }  // namespace vpflip::care_impl

@@ -7,6 +7,7 @@
 #include <vpflip/linalg/definiteness.hpp>
 
 #include <algorithm>
+#include <string>
 
 namespace vpflip {
 
@@ -17,10 +18,11 @@ namespace {
 // True when S1 - shift1 I and S2 - shift2 I are both positive definite: two Cholesky
 // factorizations run side by side (fixed size, nothing stored), so the square-root and division
 // latencies of one overlap those of the other.
-template <int K>
-bool both_positive_definite(const Eigen::Matrix<double, K, K>& S1, double shift1,
-                            const Eigen::Matrix<double, K, K>& S2, double shift2) {
-  double L1[K][K], L2[K][K];
+template <typename Mat>
+bool both_positive_definite(const Mat& S1, double shift1, const Mat& S2, double shift2) {
+  constexpr int kMax = Mat::MaxRowsAtCompileTime;
+  const int K = static_cast<int>(S1.rows());
+  double L1[kMax][kMax], L2[kMax][kMax];
   for (int j = 0; j < K; ++j) {
     double d1 = S1(j, j) - shift1;
     double d2 = S2(j, j) - shift2;
@@ -80,6 +82,30 @@ CareStatus validate_inputs(Workspace<N, M>& w, const CareOptions& o, CareReport&
   int row = -1, col = -1;
   double value = 0.0;
   const char* quantity = nullptr;
+  // Shapes (only the dynamic size can differ): row/col report the shape that was given.
+  const int n = w.n(), m = w.m();
+  if (A.rows() != n || A.cols() != n) {
+    quantity = "A";
+  } else if (B.rows() != n || B.cols() != m) {
+    quantity = "B";
+  } else if (Q.rows() != n || Q.cols() != n) {
+    quantity = "Q";
+  } else if (R.rows() != m || R.cols() != m) {
+    quantity = "R";
+  }
+  if (quantity != nullptr) {
+    const auto shape = [&](const auto& X) {
+      rep.row = static_cast<int>(X.rows());
+      rep.col = static_cast<int>(X.cols());
+    };
+    if (quantity[0] == 'A') shape(A);
+    if (quantity[0] == 'B') shape(B);
+    if (quantity[0] == 'Q') shape(Q);
+    if (quantity[0] == 'R') shape(R);
+    rep.quantity = quantity;
+    rep.value = 0.0;
+    return CareStatus::kWrongSize;
+  }
   if (first_non_finite(A, row, col, value)) {
     quantity = "A";
   } else if (first_non_finite(B, row, col, value)) {
@@ -99,22 +125,26 @@ CareStatus validate_inputs(Workspace<N, M>& w, const CareOptions& o, CareReport&
 
   // The weights are usually the same every control step: validate them once. One policy for
   // both (linalg/definiteness.hpp) with the CARE's own tolerances: R symmetric positive
-  // definite, Q symmetric positive semidefinite; the report names the worst entry (asymmetry)
-  // or the smallest eigenvalue of the symmetric part.
+  // definite, Q symmetric (semidefinite or not: an indefinite Q has a stabilizing solution
+  // too when the Hamiltonian has no axis eigenvalue); the report names the worst entry
+  // (asymmetry) or the smallest eigenvalue of the symmetric part.
   if (!(w.weights_valid && Q == w.Q_seen && R == w.R_seen)) {
     w.weights_valid = false;
     const DefinitenessCheck r_check =
-        check_symmetric_definite<M>(R, o.symmetry_tolerance, o.psd_tolerance);
+        check_symmetric_definite<M, Workspace<N, M>::kMaxM>(R, o.symmetry_tolerance,
+                                                           o.psd_tolerance);
     if (!r_check.satisfies(Definiteness::kPositiveDefinite)) {
       report_weight(rep, "R", r_check);
       return CareStatus::kRNotPositiveDefinite;
     }
     const DefinitenessCheck q_check =
-        check_symmetric_definite<N>(Q, o.symmetry_tolerance, o.psd_tolerance);
-    if (!q_check.satisfies(Definiteness::kPositiveSemidefinite)) {
+        check_symmetric_definite<N, Workspace<N, M>::kMaxN>(Q, o.symmetry_tolerance,
+                                                           o.psd_tolerance);
+    if (!q_check.symmetric) {
       report_weight(rep, "Q", q_check);
-      return CareStatus::kQNotPositiveSemidefinite;
+      return CareStatus::kQNotSymmetric;
     }
+    w.q_semidefinite = q_check.positive_semidefinite;
     // Asymmetry within symmetry_tolerance is symmetrized away.
     w.R = 0.5 * (R + R.transpose());
     w.Q = 0.5 * (Q + Q.transpose());
@@ -178,7 +208,7 @@ bool stability_certified(const Workspace<N, M>& w, const CareOptions& o,
   if (!(nX > 0.0)) return false;
   const double tau = 2.0 * o.stability_margin * Ac.norm() * nX +
                      64.0 * kEps * std::max(w.denominator, negLyap.norm());
-  return both_positive_definite<N>(negLyap, tau, X, 64.0 * kEps * nX);
+  return both_positive_definite(negLyap, tau, X, 64.0 * kEps * nX);
 }
 
 template <int N, int M>
@@ -186,8 +216,8 @@ bool eigenvalues_stable(Workspace<N, M>& w, const CareOptions& o,
                         const typename Workspace<N, M>::MatA& Ac) noexcept {
   w.schur_n.compute(Ac, false);
   if (w.schur_n.info() != Eigen::Success) return false;
-  Eigen::Matrix<double, N, 1> re;
-  schur_real_parts<N>(w.schur_n.matrixT(), re);
+  typename Workspace<N, M>::VecN re(w.n());
+  schur_real_parts(w.schur_n.matrixT(), re);
   return re.maxCoeff() < -o.stability_margin * Ac.norm();
 }
 
@@ -199,7 +229,9 @@ CareStatus check_candidate(Workspace<N, M>& w, const CareOptions& o) noexcept {
   w.Ac.noalias() -= w.B * w.Kc;
   w.T1 = 2.0 * w.XGX - w.AtX - w.AtX.transpose();  // -(Ac^T X + X Ac)
   if (stability_certified(w, o, w.Ac, w.Xc, w.T1)) return CareStatus::kOk;
-  if (!positive_semidefinite(w, w.Xc, o.psd_tolerance)) {
+  // With Q >= 0 the stabilizing solution is >= 0 (X = int exp(Ac^T t) (Q + K^T R K) exp(Ac t)),
+  // so an indefinite X is a numerical failure; with an indefinite Q, X may be indefinite.
+  if (w.q_semidefinite && !positive_semidefinite(w, w.Xc, o.psd_tolerance)) {
     return CareStatus::kNotPositiveSemidefinite;
   }
   return eigenvalues_stable(w, o, w.Ac) ? CareStatus::kOk : CareStatus::kNotStabilizing;
@@ -236,17 +268,23 @@ CareStatus run_method(Workspace<N, M>& w, const CareOptions& o, CareReport& rep,
   return st;
 }
 
-template CareStatus validate_inputs<6, 3>(Workspace<6, 3>&, const CareOptions&, CareReport&,
-                                          const Mat6&, const Mat63&, const Mat6&,
-                                          const Mat3&) noexcept;
-template void evaluate<6, 3>(Workspace<6, 3>&) noexcept;
-template bool stability_certified<6, 3>(const Workspace<6, 3>&, const CareOptions&, const Mat6&,
-                                        const Mat6&, const Mat6&) noexcept;
-template bool eigenvalues_stable<6, 3>(Workspace<6, 3>&, const CareOptions&,
-                                       const Mat6&) noexcept;
-template CareStatus check_candidate<6, 3>(Workspace<6, 3>&, const CareOptions&) noexcept;
-template CareStatus run_method<6, 3>(Workspace<6, 3>&, const CareOptions&, CareReport&,
-                                     CareMethod) noexcept;
+#define VPFLIP_CARE_SOLVER_INSTANTIATE(N, M)                                                     \
+  template CareStatus validate_inputs<N, M>(                                                     \
+      Workspace<N, M>&, const CareOptions&, CareReport&, const Workspace<N, M>::MatA&,           \
+      const Workspace<N, M>::MatB&, const Workspace<N, M>::MatA&,                                \
+      const Workspace<N, M>::MatR&) noexcept;                                                    \
+  template void evaluate<N, M>(Workspace<N, M>&) noexcept;                                       \
+  template bool stability_certified<N, M>(const Workspace<N, M>&, const CareOptions&,            \
+                                          const Workspace<N, M>::MatA&,                          \
+                                          const Workspace<N, M>::MatA&,                          \
+                                          const Workspace<N, M>::MatA&) noexcept;                \
+  template bool eigenvalues_stable<N, M>(Workspace<N, M>&, const CareOptions&,                   \
+                                         const Workspace<N, M>::MatA&) noexcept;                 \
+  template CareStatus check_candidate<N, M>(Workspace<N, M>&, const CareOptions&) noexcept;      \
+  template CareStatus run_method<N, M>(Workspace<N, M>&, const CareOptions&, CareReport&,        \
+                                       CareMethod) noexcept;
+VPFLIP_CARE_SIZES(VPFLIP_CARE_SOLVER_INSTANTIATE)
+#undef VPFLIP_CARE_SOLVER_INSTANTIATE
 
 }  // namespace care_impl
 
@@ -254,39 +292,45 @@ template CareStatus run_method<6, 3>(Workspace<6, 3>&, const CareOptions&, CareR
 // CareSolverT
 
 template <int N, int M>
-CareSolverT<N, M>::CareSolverT(const CareOptions& options) : options_(options) {
+CareSolverT<N, M>::CareSolverT(const CareOptions& options)
+    : CareSolverT(detail::is_dynamic(N) ? 1 : N, detail::is_dynamic(M) ? 1 : M, options) {}
+
+template <int N, int M>
+CareSolverT<N, M>::CareSolverT(int states, int inputs, const CareOptions& options)
+    : options_(options) {
   options_.validate();
-  w_.A.setZero();
-  w_.Q.setZero();
-  w_.B.setZero();
-  w_.R.setIdentity();
-  w_.Linv.setIdentity();
+  const int max_n = detail::CareWorkspace<N, M>::kMaxN;
+  if (states < 1 || states > max_n || (!detail::is_dynamic(N) && states != N)) {
+    throw InvalidArgument("CareSolver: states must be in [1, " + std::to_string(max_n) +
+                          "]" + (detail::is_dynamic(N) ? "" : " and equal to the fixed size") +
+                          ", got " + std::to_string(states));
+  }
+  if (inputs < 1 || inputs > states || (!detail::is_dynamic(M) && inputs != M)) {
+    throw InvalidArgument("CareSolver: inputs must be in [1, states = " + std::to_string(states) +
+                          "]" + (detail::is_dynamic(M) ? "" : " and equal to the fixed size") +
+                          ", got " + std::to_string(inputs));
+  }
+  const int n = states, m = inputs;
+  w_.A.setZero(n, n);
+  w_.Q.setZero(n, n);
+  w_.B.setZero(n, m);
+  w_.R.setIdentity(m, m);
+  w_.Linv.setIdentity(m, m);
   w_.Rchol.compute(w_.R);
-  w_.W.setZero();
-  w_.G.setZero();
-  w_.H.setZero();
-  w_.Q_seen.setZero();
-  w_.R_seen.setZero();
-  w_.Xc.setZero();
-  w_.X_prev.setZero();
-  w_.X_prev2.setZero();
-  w_.AtX.setZero();
-  w_.XGX.setZero();
-  w_.Res.setZero();
-  w_.Ac.setZero();
-  w_.D.setZero();
-  w_.T1.setZero();
-  w_.T2.setZero();
-  w_.T3.setZero();
-  w_.V.setZero();
-  w_.Kc.setZero();
-  w_.Z.setZero();
-  w_.Zinv.setZero();
-  w_.E.setZero();
-  w_.Gk.setZero();
-  w_.Hk.setZero();
-  w_.X.setZero();
-  w_.K.setZero();
+  w_.W.setZero(m, n);
+  w_.G.setZero(n, n);
+  w_.H.setZero(2 * n, 2 * n);
+  w_.Q_seen.setZero(n, n);
+  w_.R_seen.setZero(m, m);
+  for (auto* mat : {&w_.Xc, &w_.X_prev, &w_.X_prev2, &w_.AtX, &w_.XGX, &w_.Res, &w_.Ac, &w_.D,
+                    &w_.T1, &w_.T2, &w_.T3, &w_.E, &w_.Gk, &w_.Hk, &w_.X}) {
+    mat->setZero(n, n);
+  }
+  w_.V.setZero(m, n);
+  w_.Kc.setZero(m, n);
+  w_.K.setZero(m, n);
+  w_.Z.setZero(2 * n, 2 * n);
+  w_.Zinv.setZero(2 * n, 2 * n);
 }
 
 template <int N, int M>
@@ -355,6 +399,8 @@ CareStatus CareSolverT<N, M>::solve(const MatA& A, const MatB& B, const MatA& Q,
   return st;
 }
 
-template class CareSolverT<6, 3>;
+#define VPFLIP_CARE_SOLVER_CLASS(N, M) template class CareSolverT<N, M>;
+VPFLIP_CARE_SIZES(VPFLIP_CARE_SOLVER_CLASS)
+#undef VPFLIP_CARE_SOLVER_CLASS
 
 }  // namespace vpflip

@@ -13,9 +13,10 @@ const char* to_string(CareStatus status) noexcept {
     case CareStatus::kNotSolved: return "no solve has run yet";
     case CareStatus::kNonFiniteInput: return "an entry of A, B, Q or R is NaN or infinite";
     case CareStatus::kRNotPositiveDefinite: return "R is not symmetric positive definite";
-    case CareStatus::kQNotPositiveSemidefinite: return "Q is not symmetric positive semidefinite";
+    case CareStatus::kQNotSymmetric: return "Q is not symmetric";
     case CareStatus::kNotStabilizable:
-      return "(A, B) is not stabilizable: a mode with Re(lambda) >= 0 is uncontrollable";
+      return "(A, B) is not stabilizable: a mode with Re(lambda) >= 0 is uncontrollable (to 1e-7 "
+             "relative: sigma_min([A - lambda I, B]) <= 1e-7 (||A|| + ||B||))";
     case CareStatus::kImaginaryAxisEigenvalues:
       return "the Hamiltonian has eigenvalues on the imaginary axis (e.g. an undamped mode that Q "
              "does not weight): no stabilizing solution";
@@ -29,7 +30,10 @@ const char* to_string(CareStatus status) noexcept {
     case CareStatus::kNotPositiveSemidefinite:
       return "the computed X is not symmetric positive semidefinite";
     case CareStatus::kNotStabilizing:
-      return "A - B K has an eigenvalue outside the open left half plane";
+      return "A - B K has an eigenvalue outside the open left half plane (or within "
+             "stability_margin of the imaginary axis)";
+    case CareStatus::kWrongSize:
+      return "an input's shape does not match the solver's states and inputs";
   }
   return "unknown CARE status";
 }
@@ -46,7 +50,7 @@ const char* to_string(CareMethod method) noexcept {
 
 bool is_input_error(CareStatus status) noexcept {
   return status == CareStatus::kNonFiniteInput || status == CareStatus::kRNotPositiveDefinite ||
-         status == CareStatus::kQNotPositiveSemidefinite;
+         status == CareStatus::kQNotSymmetric || status == CareStatus::kWrongSize;
 }
 
 void CareOptions::validate() const {

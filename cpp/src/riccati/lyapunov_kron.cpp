@@ -9,31 +9,36 @@ namespace vpflip::detail {
 
 using linalg::packed_index;
 
-template <int N>
-bool SymmetricLyapunovKron<N>::factor(const MatN& Ac) noexcept {
+template <int N, int MaxN>
+bool SymmetricLyapunovKron<N, MaxN>::factor(const MatN& Ac) noexcept {
   // Row r = (i,j), i <= j, of Ac^T X + X Ac is sum_k Ac(k,i) X(k,j) + X(i,k) Ac(k,j), where
   // X(p,q) and X(q,p) are one unknown (the packing of linalg/symmetric_pack.hpp).
-  op_.setZero();
-  for (int i = 0; i < N; ++i) {
-    for (int j = i; j < N; ++j) {
-      const int r = packed_index<N>(i, j);
-      for (int k = 0; k < N; ++k) {
-        op_(r, k <= j ? packed_index<N>(k, j) : packed_index<N>(j, k)) += Ac(k, i);
-        op_(r, i <= k ? packed_index<N>(i, k) : packed_index<N>(k, i)) += Ac(k, j);
+  const int n = static_cast<int>(Ac.rows());  // N when fixed
+  const int p = n * (n + 1) / 2;
+  op_.setZero(p, p);
+  for (int i = 0; i < n; ++i) {
+    for (int j = i; j < n; ++j) {
+      const int r = packed_index(n, i, j);
+      for (int k = 0; k < n; ++k) {
+        op_(r, k <= j ? packed_index(n, k, j) : packed_index(n, j, k)) += Ac(k, i);
+        op_(r, i <= k ? packed_index(n, i, k) : packed_index(n, k, i)) += Ac(k, j);
       }
     }
   }
   return lu_.compute(op_);
 }
 
-template <int N>
-void SymmetricLyapunovKron<N>::solve(const MatN& C, MatN& X) const noexcept {
-  Eigen::Matrix<double, P, 1> b;
+template <int N, int MaxN>
+void SymmetricLyapunovKron<N, MaxN>::solve(const MatN& C, MatN& X) const noexcept {
+  CareMat<P, 1, MaxP, 1> b;
+  b.resize(lu_.size());
   linalg::pack_upper<N>(C, b.data());
   lu_.solve_in_place(b);
+  X.resize(C.rows(), C.cols());
   linalg::unpack_symmetric<N>(b.data(), X);
 }
 
 template class SymmetricLyapunovKron<6>;
+template class SymmetricLyapunovKron<Eigen::Dynamic, kCareMaxStates>;
 
 }  // namespace vpflip::detail

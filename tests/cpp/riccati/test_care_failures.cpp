@@ -66,18 +66,24 @@ TEST(Care, NonPositiveDefiniteRIsReported) {
   EXPECT_FALSE(s.has_solution());
 }
 
-TEST(Care, IndefiniteOrAsymmetricQIsReported) {
+TEST(Care, AsymmetricQIsReportedAndIndefiniteQIsSolved) {
   const auto good = paper_attitude_at(Vec3(0.3, 0.2, 0.1), Vec3(1, 0, 0));
   CareSolver s;
-  EXPECT_EQ(s.solve(good.A, good.B, diag6(1, 1, 1, -1e-3, 0, 0), good.R),
-            CareStatus::kQNotPositiveSemidefinite);
-  EXPECT_NEAR(s.report().value, -1e-3, 1e-12);
   Mat6 q = diag6(1, 1, 1, 1, 1, 1);
-  q(0, 1) = 2;  // symmetric but indefinite once q(1,0) = 2 too
-  q(1, 0) = 2;
-  EXPECT_EQ(s.solve(good.A, good.B, q, good.R), CareStatus::kQNotPositiveSemidefinite);
-  q(1, 0) = 0;  // asymmetric
-  EXPECT_EQ(s.solve(good.A, good.B, q, good.R), CareStatus::kQNotPositiveSemidefinite);
+  q(0, 1) = 2;  // asymmetric
+  EXPECT_EQ(s.solve(good.A, good.B, q, good.R), CareStatus::kQNotSymmetric);
+  EXPECT_STREQ(s.report().quantity, "Q");
+  EXPECT_DOUBLE_EQ(s.report().value, 2.0);
+  EXPECT_EQ(s.report().row, 0);
+  EXPECT_EQ(s.report().col, 1);
+  // A small negative rate weight: the Hamiltonian keeps its dichotomy, so the stabilizing
+  // solution exists; it is checked here independently of the solver's own checks.
+  const Mat6 indefinite = diag6(1, 1, 1, -1e-3, 0, 0);
+  ASSERT_EQ(s.solve(good.A, good.B, indefinite, good.R), CareStatus::kOk) << s.report().message;
+  const Mat6 X = s.X();
+  EXPECT_LT(care_relative_residual(good.A, good.B, indefinite, good.R, X), 1e-10);
+  const Mat6 Ac = good.A - good.B * s.K();
+  EXPECT_LT(Eigen::EigenSolver<Mat6>(Ac).eigenvalues().real().maxCoeff(), 0.0);
   // Rank-deficient PSD is fine (the paper's own Q_o).
   EXPECT_EQ(s.solve(good.A, good.B, diag6(1, 1, 1, 0, 0, 0), good.R), CareStatus::kOk);
 }
@@ -182,13 +188,22 @@ TEST(Care, ConvenienceFunctionThrowsInvalidArgumentNamingTheQuantity) {
         << e.what();
     EXPECT_NE(message_of(e).find("-3"), std::string::npos) << e.what();
   }
+  Mat6 asymmetric = p.Q;
+  asymmetric(2, 0) = -2;
+  try {
+    vpflip::care(p.A, p.B, asymmetric, p.R);
+    FAIL() << "asymmetric Q accepted";
+  } catch (const vpflip::InvalidArgument& e) {
+    EXPECT_NE(message_of(e).find("Q must be symmetric"), std::string::npos) << e.what();
+    EXPECT_NE(message_of(e).find("asymmetry 2 at (0, 2)"), std::string::npos) << e.what();
+  }
+  // An indefinite Q is valid input; this one makes the Hamiltonian's spectrum reach the axis,
+  // which is a SolverError with that reason, not a number.
   try {
     vpflip::care(p.A, p.B, diag6(1, 1, -2, 0, 0, 0), p.R);
-    FAIL() << "indefinite Q accepted";
-  } catch (const vpflip::InvalidArgument& e) {
-    EXPECT_NE(message_of(e).find("Q must be symmetric positive semidefinite"), std::string::npos)
-        << e.what();
-    EXPECT_NE(message_of(e).find("-2"), std::string::npos) << e.what();
+    FAIL() << "no stabilizing solution, yet a number";
+  } catch (const vpflip::SolverError& e) {
+    EXPECT_NE(message_of(e).find("imaginary axis"), std::string::npos) << e.what();
   }
 }
 

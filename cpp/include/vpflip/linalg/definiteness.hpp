@@ -27,6 +27,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 namespace vpflip {
 
@@ -65,14 +66,19 @@ struct DefinitenessCheck {
   }
 };
 
-/// The checks of the policy above on a fixed-size square M. No allocation, no exception.
-template <int N>
+/// The checks of the policy above on a square M of fixed size N, or of dynamic size with fixed
+/// storage for MaxN (N = Eigen::Dynamic). No allocation, no exception. N and MaxN are given, not
+/// deduced, so any expression of that size converts.
+template <int N, int MaxN = N>
 DefinitenessCheck check_symmetric_definite(
-    const Eigen::Matrix<double, N, N>& M, double symmetry_tolerance = kDefinitenessTolerance,
+    const std::common_type_t<Eigen::Matrix<double, N, N, Eigen::ColMajor, MaxN, MaxN>>& M,
+    double symmetry_tolerance = kDefinitenessTolerance,
     double definiteness_tolerance = kDefinitenessTolerance) noexcept {
+  using Mat = Eigen::Matrix<double, N, N, Eigen::ColMajor, MaxN, MaxN>;
+  const int n = static_cast<int>(M.rows());
   DefinitenessCheck c;
-  for (int j = 0; j < N && c.finite; ++j) {
-    for (int i = 0; i < N; ++i) {
+  for (int j = 0; j < n && c.finite; ++j) {
+    for (int i = 0; i < n; ++i) {
       if (!std::isfinite(M(i, j))) {
         c.finite = false;
         c.row = i;
@@ -86,7 +92,7 @@ DefinitenessCheck check_symmetric_definite(
   c.scale = M.cwiseAbs().maxCoeff();
   // Largest |M(i,j) - M(j,i)| and where it is (the first one, column by column).
   int arow = -1, acol = -1;
-  for (int j = 0; j < N; ++j) {
+  for (int j = 0; j < n; ++j) {
     for (int i = 0; i < j; ++i) {
       const double d = std::abs(M(i, j) - M(j, i));
       if (d > c.asymmetry) {
@@ -97,11 +103,11 @@ DefinitenessCheck check_symmetric_definite(
     }
   }
   c.symmetric = c.asymmetry <= symmetry_tolerance * c.scale;
-  const Eigen::Matrix<double, N, N> S = 0.5 * (M + M.transpose());
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> es(S, Eigen::EigenvaluesOnly);
+  const Mat S = 0.5 * (M + M.transpose());
+  const Eigen::SelfAdjointEigenSolver<Mat> es(S, Eigen::EigenvaluesOnly);
   const auto& lambda = es.eigenvalues();  // ascending
   c.lambda_min = lambda(0);
-  c.lambda_max_abs = std::max(std::abs(lambda(0)), std::abs(lambda(N - 1)));
+  c.lambda_max_abs = std::max(std::abs(lambda(0)), std::abs(lambda(n - 1)));
   c.positive_semidefinite = c.lambda_min >= -definiteness_tolerance * c.lambda_max_abs;
   c.positive_definite =
       c.lambda_max_abs > 0.0 && c.lambda_min > definiteness_tolerance * c.lambda_max_abs;

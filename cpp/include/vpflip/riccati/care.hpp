@@ -4,8 +4,13 @@
 ///
 ///     A^T X + X A - X B R^-1 B^T X + Q = 0,      K = R^-1 B^T X,
 ///
-/// for the controllers' sizes (6 states, 3 inputs), with fixed-size Eigen types and all workspace
-/// made at construction: CareSolver::solve() never touches the heap and never throws.
+/// with all workspace made at construction: CareSolverT::solve() never touches the heap and never
+/// throws. Sizes: the controllers' (6 states, 3 inputs) as a fixed-size instantiation
+/// (CareSolver), and any n <= kCareMaxStates (12) states with 1 <= m <= n inputs in one
+/// dynamic-size instantiation (CareSolverDynamic) whose matrices have fixed storage for 12.
+/// Q is any symmetric matrix: positive semidefinite (the controllers' weights) or indefinite,
+/// where the stabilizing solution exists whenever (A, B) is stabilizable and the Hamiltonian has
+/// no eigenvalue on the imaginary axis (Zhou, Doyle & Glover 1996, Thm. 13.7).
 ///
 /// Methods (CareMethod):
 ///  - kDoubling: structure-preserving doubling algorithm (SDA, Chu, Fan & Lin 2005) on the
@@ -23,7 +28,7 @@
 ///    is not stabilizing or Newton does not converge.
 /// Every cold result is polished by Newton steps, and every result is checked before it is
 /// accepted: finite, relative residual <= residual_tolerance (definition at care_relative_residual),
-/// symmetric positive semidefinite, and stabilizing (eigenvalues of A - B K in the open left half
+/// symmetric (positive semidefinite when Q is), and stabilizing (eigenvalues of A - B K in the open left half
 /// plane, max Re(lambda) < -stability_margin * ||A - B K||_F). An ill-posed problem is reported as a
 /// CareStatus with a reason, never as a number; X() and K() then keep the last good solution.
 ///
@@ -52,7 +57,7 @@ enum class CareStatus : std::uint8_t {
   kNotSolved,                 ///< no solve has run yet
   kNonFiniteInput,            ///< an entry of A, B, Q or R is NaN or infinite
   kRNotPositiveDefinite,      ///< R is not symmetric positive definite
-  kQNotPositiveSemidefinite,  ///< Q is not symmetric positive semidefinite
+  kQNotSymmetric,             ///< Q is not symmetric
   kNotStabilizable,           ///< (A, B) has an uncontrollable mode with Re(lambda) >= 0
   kImaginaryAxisEigenvalues,  ///< the Hamiltonian has eigenvalues on the imaginary axis
   kNoWarmStart,               ///< kNewtonKleinman was asked for but there is no previous solution
@@ -62,13 +67,15 @@ enum class CareStatus : std::uint8_t {
   kResidualTooLarge,          ///< converged, but the relative residual exceeds the tolerance
   kNotPositiveSemidefinite,   ///< the computed X is not symmetric positive semidefinite
   kNotStabilizing,            ///< A - B K has an eigenvalue outside the open left half plane
+  kWrongSize,                 ///< an input's shape does not match the solver's states and inputs
 };
 
 /// Static, human-readable text of a status (never allocated).
 const char* to_string(CareStatus status) noexcept;
 /// Static name of a method ("auto", "sign", "doubling", "newton_kleinman").
 const char* to_string(CareMethod method) noexcept;
-/// True for statuses that mean invalid input (NaN/inf, R not SPD, Q not SPSD): the throwing
+/// True for statuses that mean invalid input (NaN/inf, R not SPD, Q not symmetric, a wrong
+/// shape): the throwing
 /// interface maps them to InvalidArgument, the others to SolverError.
 bool is_input_error(CareStatus status) noexcept;
 
@@ -86,8 +93,10 @@ struct CareOptions {
   /// Newton polishing after a cold method stops at this relative residual [-] (or stagnation).
   double polish_tolerance = 1e-14;
   /// Require max Re(eig(A - B K)) < -stability_margin * ||A - B K||_F [-]. Open left half plane
-  /// with a relative guard against eigenvalues that are on the axis up to rounding.
-  double stability_margin = 1e-12;
+  /// with a relative guard against eigenvalues that are on the axis up to rounding (a few eps
+  /// ||A - B K||; 1e-14 is about 45 eps). 1e-12 refused CAREX 14 at eps = 1e-6, whose stabilizing
+  /// closed loop has Re(lambda) = -5e-13 (1.2e-13 relative), which SciPy solves.
+  double stability_margin = 1e-14;
   /// Relative tolerances of the input validation (linalg/definiteness.hpp, same policy and
   /// default as kDefinitenessTolerance) [-]: Q and R are symmetric when
   /// max |M - M^T| <= symmetry_tolerance * max |M|; Q is PSD when its smallest eigenvalue is
@@ -161,28 +170,37 @@ struct CareReport {
   const char* message = "no solve has run yet";
 };
 
-/// Fixed-size CARE solver (Model/Data split: options at construction, all workspace inside,
-/// about 25 kB for 6x3). One solver per control loop (not thread-safe); consecutive solves of a
-/// slowly varying problem warm-start from each other. Instantiated for <6, 3> (CareSolver);
-/// other sizes need one line in each cpp/src/riccati/care_*.cpp.
+/// CARE solver (Model/Data split: options at construction, all workspace inside, about 25 kB
+/// for 6x3 and 190 kB for the dynamic size). One solver per control loop (not thread-safe);
+/// consecutive solves of a slowly varying problem warm-start from each other. Instantiated for
+/// <6, 3> (CareSolver) and <Eigen::Dynamic, Eigen::Dynamic> (CareSolverDynamic, sizes given
+/// at construction); another fixed size needs one line in VPFLIP_CARE_SIZES
+/// (cpp/src/riccati/care_internal.hpp).
 template <int N, int M>
 class CareSolverT {
  public:
-  static constexpr int kStates = N;
+  static constexpr int kStates = N;  ///< Eigen::Dynamic for the dynamic-size solver
   static constexpr int kInputs = M;
-  using MatA = Eigen::Matrix<double, N, N>;
-  using MatB = Eigen::Matrix<double, N, M>;
-  using MatR = Eigen::Matrix<double, M, M>;
-  using MatK = Eigen::Matrix<double, M, N>;
-  using MatH = Eigen::Matrix<double, 2 * N, 2 * N>;
+  using MatA = typename detail::CareWorkspace<N, M>::MatA;
+  using MatB = typename detail::CareWorkspace<N, M>::MatB;
+  using MatR = typename detail::CareWorkspace<N, M>::MatR;
+  using MatK = typename detail::CareWorkspace<N, M>::MatK;
 
-  /// Throws InvalidArgument when options are out of range (the only place that can throw).
+  /// Fixed sizes. Throws InvalidArgument when options are out of range (the only place that
+  /// can throw).
   explicit CareSolverT(const CareOptions& options = CareOptions());
+  /// Any size: `states` in [1, kCareMaxStates], `inputs` in [1, states] (for a fixed-size
+  /// solver they must be N and M). Throws InvalidArgument naming a size or option out of range.
+  CareSolverT(int states, int inputs, const CareOptions& options = CareOptions());
 
-  /// Solves eq. 26/27 for (A, B, Q, R); Q symmetric PSD, R symmetric PD, as decided by
+  int states() const noexcept { return w_.n(); }
+  int inputs() const noexcept { return w_.m(); }
+
+  /// Solves eq. 26/27 for (A, B, Q, R); Q symmetric, R symmetric PD, as decided by
   /// linalg/definiteness.hpp with symmetry_tolerance and psd_tolerance (asymmetry within
   /// symmetry_tolerance is symmetrized away). Returns the status (also in report()).
   /// On success X() and K() hold the new solution; on failure they keep the last good one.
+  /// Inputs whose shapes are not (states, states), (states, inputs), ... give kWrongSize.
   /// No heap allocation, no exceptions.
   CareStatus solve(const MatA& A, const MatB& B, const MatA& Q, const MatR& R) noexcept;
 
@@ -212,6 +230,8 @@ class CareSolverT {
 
 /// The controllers' solver: 6 states, 3 inputs (eqs. 22-23).
 using CareSolver = CareSolverT<6, 3>;
+/// Any size up to kCareMaxStates states, chosen at construction.
+using CareSolverDynamic = CareSolverT<Eigen::Dynamic, Eigen::Dynamic>;
 
 /// Relative residual used to accept solutions:
 ///   ||A^T X + X A - X G X + Q||_F / (||A^T X||_F + ||X A||_F + ||X G X||_F + ||Q||_F),
@@ -222,7 +242,7 @@ double care_relative_residual(const Mat6& A, const Mat63& B, const Mat6& Q, cons
                               const Mat6& X);
 
 /// Offline convenience: the stabilizing solution X of eq. 26/27 for the 6x3 system.
-/// Throws InvalidArgument for invalid input (NaN/inf, R not SPD, Q not SPSD; the message names the
+/// Throws InvalidArgument for invalid input (NaN/inf, R not SPD, Q not symmetric; the message names the
 /// quantity and value) and SolverError for a problem without stabilizing solution or a numerical
 /// failure (the message gives the reason).
 Mat6 care(const Mat6& A, const Mat63& B, const Mat6& Q, const Mat3& R,
@@ -237,6 +257,23 @@ struct CareSolution {
 CareSolution care_solve(const Mat6& A, const Mat63& B, const Mat6& Q, const Mat3& R,
                         const CareOptions& options = CareOptions());
 
+/// The dynamic-size forms of care_relative_residual, care and care_solve: A (n, n), B (n, m),
+/// Q (n, n), R (m, m) with n <= kCareMaxStates and 1 <= m <= n (a shape out of that range is an
+/// InvalidArgument naming the matrix and its shape). The 6x3 problem gives the same X as the
+/// fixed-size solver.
+double care_relative_residual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                              const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                              const Eigen::MatrixXd& X);
+struct CareSolutionDynamic {
+  Eigen::MatrixXd X;
+  Eigen::MatrixXd K;
+  CareReport report;
+};
+CareSolutionDynamic care_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                               const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
+                               const CareOptions& options = CareOptions());
+
 extern template class CareSolverT<6, 3>;
+extern template class CareSolverT<Eigen::Dynamic, Eigen::Dynamic>;
 
 }  // namespace vpflip

@@ -8,22 +8,25 @@
 
 namespace vpflip::detail {
 
-/// LU factorization with partial pivoting of a small fixed-size matrix, written for sizes
-/// 6 .. 21 where Eigen's PartialPivLU spends most of its time in blocked kernels (packing,
+/// LU factorization with partial pivoting of a small matrix, written for sizes 1 .. 78 where
+/// Eigen's PartialPivLU spends most of its time in blocked kernels (packing,
 /// triangular_solve_matrix) meant for large matrices. Column-major; every inner loop is a
-/// contiguous axpy or dot product.
-template <int K>
+/// contiguous axpy or dot product. K is the size, or Eigen::Dynamic with storage for up to
+/// MaxK (the size is then that of the matrix factored; nothing is ever allocated).
+template <int K, int MaxK = K>
 class DenseLU {
  public:
-  using Mat = Eigen::Matrix<double, K, K>;
+  using Mat = Eigen::Matrix<double, K, K, Eigen::ColMajor, MaxK, MaxK>;
   /// Factors P A = L U. False when a pivot is below K eps max|A| (numerically singular).
   bool compute(const Mat& A) noexcept;
-  /// B <- A^-1 B.
-  template <int C>
-  void solve_in_place(Eigen::Matrix<double, K, C>& B) const noexcept;
+  /// B <- A^-1 B (B has size() rows).
+  template <typename Derived>
+  void solve_in_place(Eigen::MatrixBase<Derived>& B) const noexcept;
   /// B <- A^-T B.
-  template <int C>
-  void solve_transposed_in_place(Eigen::Matrix<double, K, C>& B) const noexcept;
+  template <typename Derived>
+  void solve_transposed_in_place(Eigen::MatrixBase<Derived>& B) const noexcept;
+  /// Size of the matrix last factored (K when fixed).
+  int size() const noexcept { return static_cast<int>(lu_.rows()); }
   /// log |det A|.
   double log_abs_det() const noexcept;
   /// min |U(k,k)| / max |U(k,k)|, a cheap conditioning indicator.
@@ -33,8 +36,8 @@ class DenseLU {
   void solve_column(double* b) const noexcept;
   void solve_column_transposed(double* b) const noexcept;
   Mat lu_;
-  double inv_diag_[K];  ///< 1 / U(k,k)
-  int piv_[K];
+  double inv_diag_[MaxK] = {};  ///< 1 / U(k,k)
+  int piv_[MaxK] = {};
 };
 
 }  // namespace vpflip::detail

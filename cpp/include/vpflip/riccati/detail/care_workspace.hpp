@@ -1,11 +1,12 @@
 #pragma once
 /// @file riccati/detail/care_workspace.hpp
 /// Internal: the data of one CareSolverT (riccati/care.hpp), here only because the solver holds
-/// it by value (fixed size, made at construction, so solve() never allocates). Plain data: the
+/// it by value (fixed storage, made at construction, so solve() never allocates). Plain data: the
 /// algorithms over it are free functions private to the library (cpp/src/riccati/care_*.cpp).
 /// Nothing outside vpflip's sources may read or write it.
 
 #include <vpflip/linalg/detail/dense_lu.hpp>
+#include <vpflip/riccati/detail/care_sizes.hpp>
 #include <vpflip/riccati/detail/lyapunov_kron.hpp>
 
 #include <Eigen/Cholesky>
@@ -14,13 +15,18 @@
 
 namespace vpflip::detail {
 
+/// N states and M inputs, each a size or Eigen::Dynamic (then up to kCareMaxStates).
 template <int N, int M>
 struct CareWorkspace {
-  using MatA = Eigen::Matrix<double, N, N>;
-  using MatB = Eigen::Matrix<double, N, M>;
-  using MatR = Eigen::Matrix<double, M, M>;
-  using MatK = Eigen::Matrix<double, M, N>;
-  using MatH = Eigen::Matrix<double, 2 * N, 2 * N>;
+  static constexpr int kMaxN = capacity(N, kCareMaxStates);
+  static constexpr int kMaxM = capacity(M, kCareMaxStates);
+  using MatA = CareMat<N, N, kMaxN, kMaxN>;
+  using MatB = CareMat<N, M, kMaxN, kMaxM>;
+  using MatR = CareMat<M, M, kMaxM, kMaxM>;
+  using MatK = CareMat<M, N, kMaxM, kMaxN>;
+  using MatH = CareMat<twice(N), twice(N), 2 * kMaxN, 2 * kMaxN>;
+  using VecN = CareMat<N, 1, kMaxN, 1>;
+  using VecH = CareMat<twice(N), 1, 2 * kMaxN, 1>;
 
   // Problem data (validated copies) and derived quantities.
   MatA A, Q;
@@ -35,6 +41,7 @@ struct CareWorkspace {
   MatA Q_seen;
   MatR R_seen;
   bool weights_valid = false;
+  bool q_semidefinite = true;  ///< Q >= 0, so the stabilizing X must be >= 0 too
 
   // Candidate and its residual pieces.
   MatA Xc, AtX, XGX, Res, Ac, D, T1, T2, T3;
@@ -48,9 +55,9 @@ struct CareWorkspace {
   int consecutive_ok = 0;     ///< how many of X, X_prev, X_prev2 are consecutive successes
 
   // Method workspace.
-  SymmetricLyapunovKron<N> lyap;
-  DenseLU<N> lu_n;
-  DenseLU<2 * N> lu_2n;
+  SymmetricLyapunovKron<N, kMaxN> lyap;
+  DenseLU<N, kMaxN> lu_n;
+  DenseLU<twice(N), 2 * kMaxN> lu_2n;
   Eigen::LDLT<MatA> ldlt;
   Eigen::LLT<MatH> llt_2n;
   Eigen::RealSchur<MatA> schur_n;
@@ -62,6 +69,10 @@ struct CareWorkspace {
   MatA X;
   MatK K;
   bool has_solution = false;
+
+  /// States and inputs (N and M when fixed).
+  int n() const noexcept { return static_cast<int>(A.rows()); }
+  int m() const noexcept { return static_cast<int>(B.cols()); }
 };
 
 }  // namespace vpflip::detail

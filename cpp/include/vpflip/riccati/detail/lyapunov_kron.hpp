@@ -4,6 +4,7 @@
 /// CareSolverT holds it by value (its size). Defined in cpp/src/riccati/lyapunov_kron.cpp.
 
 #include <vpflip/linalg/detail/dense_lu.hpp>
+#include <vpflip/riccati/detail/care_sizes.hpp>
 
 #include <Eigen/Core>
 
@@ -11,11 +12,13 @@ namespace vpflip::detail {
 
 /// Lyapunov operator X -> Ac^T X + X Ac restricted to symmetric X, as a dense system in the
 /// P = N(N+1)/2 upper-triangular unknowns (21 for N = 6), LU-factored with partial pivoting.
-template <int N>
+/// N = Eigen::Dynamic holds up to MaxN states (78 unknowns for 12) in fixed storage.
+template <int N, int MaxN = N>
 class SymmetricLyapunovKron {
  public:
-  static constexpr int P = N * (N + 1) / 2;
-  using MatN = Eigen::Matrix<double, N, N>;
+  static constexpr int P = packed_count(N);
+  static constexpr int MaxP = packed_count(capacity(N, MaxN));
+  using MatN = CareMat<N, N, MaxN, MaxN>;
   /// Builds and factors the operator of Ac. False when it is numerically singular
   /// (Ac has eigenvalues with lambda_i + lambda_j = 0).
   bool factor(const MatN& Ac) noexcept;
@@ -23,8 +26,8 @@ class SymmetricLyapunovKron {
   void solve(const MatN& C, MatN& X) const noexcept;
 
  private:
-  Eigen::Matrix<double, P, P> op_;
-  DenseLU<P> lu_;
+  CareMat<P, P, MaxP, MaxP> op_;
+  DenseLU<P, MaxP> lu_;
 };
 
 }  // namespace vpflip::detail
