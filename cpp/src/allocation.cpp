@@ -330,11 +330,24 @@ void VariablePitchAllocator::allocate(const Wrench& wrench, const RotorVec& ct_p
   } else {
     ct = solve_picard(zeta, s, ct_prev, iterations, converged, status);
   }
-  if (!ct.allFinite()) {
+  // The fixed-point residual and the unsaturated blades grow like |C_T|^(3/2) and |C_T|: a
+  // finite C_T from a huge wrench can still overflow them (inf - inf = NaN in the residual).
+  // Every part of the result is checked, so that none is handed out non-finite.
+  double fixed_point_residual = 0.0;
+  RotorVec alpha_unsaturated = RotorVec::Zero();
+  if (ct.allFinite()) {
+    RotorVec p, dp;
+    floored_gradient(ct, p, dp);
+    fixed_point_residual =
+        std::abs(kNull.dot(ct) - options_.yaw_weight * (s - yaw_function(ct)) * kNull.dot(p));
+    alpha_unsaturated = alpha_from_ct(ct);  // eq. 21
+  }
+  if (!ct.allFinite() || !std::isfinite(fixed_point_residual) || !alpha_unsaturated.allFinite()) {
     std::ostringstream os;
-    os << "allocation produced a non-finite C_T " << detail::format_matrix(ct.transpose())
-       << " for wrench " << detail::format_matrix(wrench.transpose()) << " and ct_prev "
-       << detail::format_matrix(ct_prev.transpose());
+    os << "allocation overflowed: C_T " << detail::format_matrix(ct.transpose()) << ", blade angles "
+       << detail::format_matrix(alpha_unsaturated.transpose()) << ", fixed-point residual "
+       << fixed_point_residual << " for wrench " << detail::format_matrix(wrench.transpose())
+       << " and ct_prev " << detail::format_matrix(ct_prev.transpose());
     throw SolverError(os.str());
   }
 
@@ -343,13 +356,8 @@ void VariablePitchAllocator::allocate(const Wrench& wrench, const RotorVec& ct_p
   out.iterations = iterations;
   out.converged = converged;
   out.lambda_status = status;
-  {
-    RotorVec p, dp;
-    floored_gradient(ct, p, dp);
-    out.fixed_point_residual =
-        std::abs(kNull.dot(ct) - options_.yaw_weight * (s - yaw_function(ct)) * kNull.dot(p));
-  }
-  out.alpha_unsaturated = alpha_from_ct(ct);  // eq. 21
+  out.fixed_point_residual = fixed_point_residual;
+  out.alpha_unsaturated = alpha_unsaturated;
   out.alpha = saturate(out.alpha_unsaturated);
   out.any_saturated = false;
   for (int i = 0; i < kRotors; ++i) {

@@ -474,6 +474,28 @@ TEST(Allocation, NonFiniteWrenchOrPreviousCtIsRejectedWithNameAndValue) {
   EXPECT_NE(m2.find("inf"), std::string::npos) << m2;
 }
 
+// Regression of fuzz/fuzz_allocator.cpp (docs/reliability.md): a roll torque of 1.5e239 N m
+// gives a finite C_T, but the fixed-point residual (|C_T|^(3/2)) overflowed to inf - inf = NaN
+// and was handed out in a result that allocate() returned normally.
+TEST(Allocation, AWrenchThatOverflowsAnyPartOfTheResultIsASolverErrorNamingIt) {
+  for (const auto& alloc : {one_step(), converged(), converged(FixedPointSolver::kPicard)}) {
+    std::string msg = "no exception";
+    try {
+      alloc.allocate(Wrench(-5.1237902768820635e+132, 1.5367446866899865e+239, 3e-322, 0.0),
+                     alloc.hover_ct());
+    } catch (const vpflip::SolverError& e) {
+      msg = e.what();
+    }
+    EXPECT_NE(msg.find("allocation overflowed"), std::string::npos) << msg;
+  }
+  // Just below the overflow the result is finite, saturated, and returned.
+  const auto alloc = one_step();
+  const AllocationResult r = alloc.allocate(Wrench(0.0, 1e100, 0.0, 0.0), alloc.hover_ct());
+  EXPECT_TRUE(std::isfinite(r.fixed_point_residual));
+  EXPECT_TRUE(r.alpha_unsaturated.allFinite());
+  EXPECT_TRUE(r.any_saturated);
+}
+
 TEST(Allocation, InvalidOptionsAndParametersAreRejectedWithNameAndValue) {
   auto expect_message = [](const AllocatorOptions& o, const std::string& name, const std::string& value) {
     try {
