@@ -1,7 +1,19 @@
 #include <vpflip/control/controller.hpp>
+#include <vpflip/errors.hpp>
 #include <vpflip/so3.hpp>
 
 namespace vpflip::control {
+
+void require_finite_measurement(double t, const State& x) {
+  require_finite("time t [s]", t);
+  require_finite("state x", x);
+}
+
+void require_valid_measurement(double t, const State& x, const Mat3& R, const Vec3& omega) {
+  require_finite_measurement(t, x);
+  so3::require_rotation("R", R);
+  require_finite("omega [rad/s]", omega);
+}
 
 void set_attitude_errors(const Mat3& R, const Vec3& omega, const Vec3& Omega_d, double e_R_floor,
                          ControlOutput& out) {

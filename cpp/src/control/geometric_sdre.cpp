@@ -8,6 +8,7 @@ GeometricSdreController::GeometricSdreController(const QuadrotorParams& params,
 
 void GeometricSdreController::update(double t, const State& x, const Mat3& R, const Vec3& omega,
                                      ControlOutput& out) {
+  require_valid_measurement(t, x, R, omega);
   outer_.update(t, x, R, out);
   // Section 3: geometric errors; Omega_d = 0 for regulation (reading "omega_d")
   set_attitude_errors(R, omega, Vec3::Zero(), config_.e_R_floor, out);

@@ -10,6 +10,7 @@ GpgvController::GpgvController(const QuadrotorParams& params, const RegulationCo
 void GpgvController::update(double t, const Measurement& m, ControlOutput& out) { update(t, m.x, out); }
 
 void GpgvController::update(double t, const State& x, ControlOutput& out) {
+  require_finite_measurement(t, x);  // GPGV uses the Euler states only
   const Vec3 euler = x.segment<3>(kEuler);
   const Vec3 euler_rate = x.segment<3>(kEulerRate);
   const Mat3 R = so3::from_euler_zyx(euler);

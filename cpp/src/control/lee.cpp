@@ -162,6 +162,7 @@ LeeController::LeeController(const QuadrotorParams& params, const RegulationConf
 }
 
 void LeeController::update(double t, const Measurement& m, ControlOutput& out) {
+  require_valid_measurement(t, m.x, m.R, m.omega);
   LeeState s;
   s.x = m.x.segment<3>(kPosition);
   s.v = m.x.segment<3>(kVelocity);

@@ -8,6 +8,7 @@ So3SdreController::So3SdreController(const QuadrotorParams& params, const Regula
     : inertia_(params.inertia), config_(config), outer_(params, config), sdre_(params, config.attitude) {}
 
 void So3SdreController::update(double t, const Measurement& m, ControlOutput& out) {
+  require_valid_measurement(t, m.x, m.R, m.omega);
   outer_.update(t, m.x, m.R, out);  // eq. 24, R_d (section 3 or the geodesic flip), thrust
   const DesiredAttitudeOutput& d = outer_.desired();
   set_attitude_errors(m.R, m.omega, d.Omega_d, config_.e_R_floor, out);  // logged errors

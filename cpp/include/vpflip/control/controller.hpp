@@ -56,6 +56,14 @@ struct ControlOutput {
   double controllability = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// Throws InvalidArgument naming the first entry of t [s] or x (eq. 5) that is not finite.
+void require_finite_measurement(double t, const State& x);
+/// Throws InvalidArgument naming the first entry of t, x or omega [rad/s] that is not finite, or
+/// R when it is not a rotation (kRotationTolerance). The controllers call it first in update():
+/// a NaN or a non-rotation from a sensor is then refused by name, where it would otherwise reach
+/// the command through the errors (a NaN omega gave a NaN torque reported with care_status kOk).
+void require_valid_measurement(double t, const State& x, const Mat3& R, const Vec3& omega);
+
 /// Writes psi, e_R and e_Omega of `out` for the attitude R and rate omega [rad/s] against
 /// out.R_d with the desired body rate Omega_d [rad/s] (section 3; e_R with the given
 /// denominator floor [-], reading "e_R_floor").

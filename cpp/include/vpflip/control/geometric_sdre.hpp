@@ -13,7 +13,8 @@ namespace vpflip::control {
 /// Geometric SDRE attitude controller with the translational LQR (section 3).
 /// PX4 style: construct once (all workspace inside), then one update() per control period;
 /// update() allocates nothing and never throws for a failed Riccati solve: it keeps the last
-/// good gain and flags the step.
+/// good gain and flags the step. A measurement with a non-finite entry or R not a rotation is
+/// refused (InvalidArgument, require_valid_measurement).
 class GeometricSdreController {
  public:
   GeometricSdreController(const QuadrotorParams& params, const RegulationConfig& config);

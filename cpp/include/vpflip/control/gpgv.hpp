@@ -18,7 +18,8 @@ class GpgvController {
   /// One control step (the controller concept). GPGV sees only the Euler states m.x; e_R,
   /// e_Omega and psi are written as diagnostics against R_ZYX(xi2).
   void update(double t, const Measurement& m, ControlOutput& out);
-  /// One control step on the Euler states x (eq. 5) [s, SI].
+  /// One control step on the Euler states x (eq. 5) [s, SI]; InvalidArgument when t or an entry
+  /// of x is not finite (require_finite_measurement).
   void update(double t, const State& x, ControlOutput& out);
   void reset() { sdre_.reset(); }
   const RegulationConfig& config() const { return config_; }

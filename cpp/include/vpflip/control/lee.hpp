@@ -118,7 +118,8 @@ LeeWrench lee_control(const QuadrotorParams& params, const LeeConfig& gains, con
 /// ref.Omega_d_dot = theta'' n, so Omega_d = exp(-theta hat(n)) Omega_c + theta' n. Eq. 30's
 /// step profile is a step in angle with no rate.
 /// PX4 style: construct once, then one update() per control period; update() allocates
-/// nothing and throws nothing for a finite measurement with R a rotation.
+/// nothing and throws nothing for a finite measurement with R a rotation (anything else is refused
+/// by require_valid_measurement, InvalidArgument).
 class LeeController {
  public:
   /// Throws InvalidArgument for invalid params, config or gains (NaN gains: scaled to params).

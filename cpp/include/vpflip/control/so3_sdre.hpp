@@ -14,7 +14,8 @@
 namespace vpflip::control {
 
 /// PX4 style: construct once (all workspace inside), then one update() per control period;
-/// update() allocates nothing and never throws. A failed Riccati solve (e.g. at an attitude
+/// update() allocates nothing and throws only for a measurement with a non-finite entry or R
+/// not a rotation (InvalidArgument, require_valid_measurement). A failed Riccati solve (e.g. at an attitude
 /// error of pi / 2 about the error axis, where E loses rank and (A, B) is not stabilizable)
 /// keeps the last good gain and flags the step.
 class So3SdreController {
