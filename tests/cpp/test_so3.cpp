@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <ostream>
 #include <random>
 #include <string>
 #include <vector>
@@ -58,6 +59,10 @@ struct Point {
   std::string name;
   Vec3 w;  // rotation vector, |w| <= pi
 };
+
+// Without a printer GoogleTest prints a parameter as its raw bytes, which reads the unused part
+// of the name's small-string buffer: uninitialised memory, which valgrind memcheck reports.
+void PrintTo(const Point& p, std::ostream* os) { *os << p.name; }
 
 std::vector<Point> make_points() {
   std::mt19937 rng(20240611);
