@@ -26,7 +26,7 @@ export NPY_DISABLE_CPU_FEATURES ?= X86_V4
 export OPENBLAS_CORETYPE ?= Haswell
 
 .PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench bench-smoke benchmarks bench-compare clean \
-        sanitize \
+        sanitize sanitize-python fuzz memcheck \
         stubs docs gallery
 
 # Every target with one line each: the "## " comment after its name.
@@ -115,6 +115,85 @@ sanitize: deps  ## the C++ suite under AddressSanitizer + UBSan (clang), failing
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 	cd $(SANITIZE_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
+
+# The Python suite's tests of the compiled core through the module built under the same
+# sanitizers, in the same tree as `make sanitize` (the core is compiled once for both). The
+# interpreter is not instrumented, so ASan's runtime is preloaded into it; CPython keeps its
+# interned objects to the end, which LeakSanitizer would report: leaks are left to the C++ suite.
+# The package is assembled in $(SANITIZE_BUILD)/python (sources + the sanitized _core) and put
+# first on PYTHONPATH, ahead of the installed wheel.
+SANITIZE_PY_TESTS := tests/python/test_care.py tests/python/test_allocation.py tests/python/test_regulation.py \
+  tests/python/test_so3.py tests/python/test_model.py tests/python/test_dre.py
+SANITIZE_PY := $(SANITIZE_BUILD)/python
+SANITIZE_PY_ENV = LD_PRELOAD=$$(clang++ -print-file-name=libclang_rt.asan-x86_64.so) \
+  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:strict_string_checks=1 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 PYTHONPATH=$(abspath $(SANITIZE_PY))
+sanitize-python: install  ## the Python tests of the core through the module built under ASan + UBSan (clang)
+	@$(MAKE) --no-print-directory deps APT_PACKAGES="clang libclang-rt-14-dev libomp-14-dev"
+	cmake -S . -B $(SANITIZE_BUILD) -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+	  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVPFLIP_BUILD_TESTS=ON -DVPFLIP_PCH=OFF \
+	  -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="$(SANITIZE_FLAGS)" \
+	  -DCMAKE_SHARED_LINKER_FLAGS="$(SANITIZE_FLAGS)" \
+	  -DVPFLIP_BUILD_PYTHON=ON -DPython_EXECUTABLE=$(abspath $(PY)) -Dpybind11_DIR=$$($(PY) -m pybind11 --cmakedir)
+	cmake --build $(SANITIZE_BUILD) -j $(JOBS) --target _core
+	rm -rf $(SANITIZE_PY) && mkdir -p $(SANITIZE_PY)
+	cp -r python/vpflip $(SANITIZE_PY)/vpflip
+	cp $(SANITIZE_BUILD)/_core*.so docs/readings.md $(SANITIZE_PY)/vpflip/
+	@# the module under test must be the sanitized one, not the installed wheel's
+	$(SANITIZE_PY_ENV) $(PY) -c "import sys, vpflip._core as c; \
+	  sys.exit(0 if c.__file__.startswith('$(abspath $(SANITIZE_PY))') else 'not the sanitized module: ' + c.__file__)"
+	$(SANITIZE_PY_ENV) MPLBACKEND=Agg \
+	  $(PY) -m pytest -q -p no:cacheprovider -n $(PYTEST_WORKERS) $(SANITIZE_PY_TESTS)
+
+# libFuzzer harnesses (fuzz/, a CMake project of its own) under ASan + UBSan, each for
+# FUZZ_SECONDS from a copy of its committed corpus (fuzz/corpus/<harness>/, left unchanged). Any
+# crash, sanitizer report, broken contract, timeout or out-of-memory fails the target; the input
+# that caused it is kept as $(FUZZ_BUILD)/crashes/<harness>-crash-<sha1> (docs/reliability.md).
+FUZZ_BUILD := $(BUILD)/fuzz
+FUZZ_HARNESSES := fuzz_allocator fuzz_care fuzz_control_step
+FUZZ_SECONDS ?= 30
+fuzz: deps  ## build the libFuzzer harnesses (clang) and run each for FUZZ_SECONDS, failing on any crash
+	@$(MAKE) --no-print-directory deps APT_PACKAGES="clang libclang-rt-14-dev libomp-14-dev"
+	cmake -S fuzz -B $(FUZZ_BUILD) -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++
+	cmake --build $(FUZZ_BUILD) -j $(JOBS)
+	@mkdir -p $(FUZZ_BUILD)/crashes
+	@for h in $(FUZZ_HARNESSES); do \
+	  rm -rf $(FUZZ_BUILD)/corpus/$$h && mkdir -p $(FUZZ_BUILD)/corpus/$$h && \
+	  cp fuzz/corpus/$$h/* $(FUZZ_BUILD)/corpus/$$h/ && \
+	  echo "fuzzing $$h for $(FUZZ_SECONDS) s (log: $(FUZZ_BUILD)/$$h.log)" && \
+	  if ! $(FUZZ_BUILD)/$$h -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 \
+	       -print_final_stats=1 -artifact_prefix=$(FUZZ_BUILD)/crashes/$$h- \
+	       $(FUZZ_BUILD)/corpus/$$h > $(FUZZ_BUILD)/$$h.log 2>&1; then \
+	    tail -n 60 $(FUZZ_BUILD)/$$h.log; echo "$$h: crash (input in $(FUZZ_BUILD)/crashes/)"; exit 1; \
+	  fi; \
+	  grep -E "^stat::number_of_executed_units|^Done" $(FUZZ_BUILD)/$$h.log; \
+	done
+
+# The C++ suite of the normal build ($(CPP_BUILD), built by install; ctest's tests are the
+# cases of this one executable) under valgrind's memcheck: any invalid access, use of
+# uninitialised memory or leak fails it (--error-exitcode). The executable runs once per core,
+# each on a GoogleTest shard of the cases: valgrind's start-up and the suite's registration
+# took about 10 s per ctest case here (over an hour for the suite), one pass of every case takes
+# a few minutes. Excluded: the HeapCounter cases, which check that the counting allocator
+# (support/) sees allocations; valgrind replaces operator new and malloc in the executable too,
+# so the counter never runs under it (they run in make test and make sanitize).
+MEMCHECK_OPTIONS := --error-exitcode=1 --leak-check=full --show-leak-kinds=definite,indirect,possible \
+  --errors-for-leak-kinds=definite,indirect,possible --track-origins=yes
+MEMCHECK_FILTER := -HeapCounter.*
+memcheck: install  ## the C++ suite (build/cpp) under valgrind memcheck, failing on any report
+	@$(MAKE) --no-print-directory deps APT_PACKAGES="valgrind"
+	@mkdir -p $(BUILD)/memcheck
+	@pids=""; for i in $$(seq 0 $$(($(JOBS) - 1))); do \
+	  GTEST_TOTAL_SHARDS=$(JOBS) GTEST_SHARD_INDEX=$$i valgrind $(MEMCHECK_OPTIONS) \
+	    --log-file=$(BUILD)/memcheck/shard-$$i.valgrind.log \
+	    $(CPP_BUILD)/tests/cpp/vpflip_tests --gtest_brief=1 --gtest_filter='$(MEMCHECK_FILTER)' \
+	    > $(BUILD)/memcheck/shard-$$i.log 2>&1 & pids="$$pids $$!"; \
+	done; \
+	status=0; for p in $$pids; do wait $$p || status=1; done; \
+	for i in $$(seq 0 $$(($(JOBS) - 1))); do \
+	  tail -n 3 $(BUILD)/memcheck/shard-$$i.log; grep -E "ERROR SUMMARY|definitely lost" $(BUILD)/memcheck/shard-$$i.valgrind.log; \
+	done; \
+	if [ $$status != 0 ]; then echo "memcheck: reports or failures (logs in $(BUILD)/memcheck/)"; exit 1; fi
 
 bench: deps  ## build (Release) and run the Google Benchmark suite
 	cmake -S . -B $(BUILD)/bench -G Ninja -DVPFLIP_BUILD_BENCH=ON -DCMAKE_BUILD_TYPE=Release
