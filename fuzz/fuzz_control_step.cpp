@@ -4,8 +4,9 @@
 /// Contract (control/controller.hpp and each controller's header): update() either throws one
 /// of the core's errors (InvalidArgument for a measurement it cannot use, e.g. R not a rotation)
 /// or writes a finite wrench; a step whose Riccati solve failed is flagged (care_status,
-/// gain_held, sdc_singular) and still commands a finite wrench. Lee's controller throws nothing
-/// for a finite measurement with R a rotation.
+/// gain_held, sdc_singular) and still commands a finite wrench. Lee's controller throws no
+/// InvalidArgument for a finite measurement with R a rotation (SolverError when its control law
+/// overflows).
 /// Layout: a controller byte, then up to 4 steps of (R source byte, t, x, R or its rotation
 /// vector, omega); the controller keeps its state (the last good gain) across the steps.
 #include "fuzz_input.hpp"
@@ -74,8 +75,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (is_lee) VPFLIP_FUZZ_REQUIRE(!usable(m, t));
       return 0;
     } catch (const vpflip::SolverError&) {
-      if (is_lee) VPFLIP_FUZZ_REQUIRE(!usable(m, t));
-      return 0;
+      return 0;  // the control law overflowed (a state near 1e308), reported as such
     }
     VPFLIP_FUZZ_REQUIRE(out.wrench.allFinite());
   }

@@ -3,6 +3,7 @@
 #include <vpflip/so3.hpp>
 
 #include <cmath>
+#include <sstream>
 #include <string>
 
 namespace vpflip::control {
@@ -106,7 +107,9 @@ LeeWrench lee_control(const QuadrotorParams& params, const LeeConfig& gains, con
         params.mass * (params.gravity * e3 + ref.a_d);
   w.f = w.F.dot(b3);
   // b3d = F / |F|, b2d = b3d x b1d / |.|, b1d' = b2d x b3d (the fallbacks of the header)
-  const double nF = w.F.norm();
+  // stableNorm: |F| of a finite F above 1.3e154 N squares past the double range, and the plain
+  // norm's inf made b3d zero and R_d no rotation (found by fuzzing, a velocity of 4e180 m/s).
+  const double nF = w.F.stableNorm();
   const bool force_ok = nF > kMinForce;
   const Vec3 b3d = force_ok ? Vec3(w.F / nF) : b3;
   Vec3 heading = ref.b1_d;
@@ -178,6 +181,13 @@ void LeeController::update(double t, const Measurement& m, ControlOutput& out) {
   ref.Omega_d = flip.rate * n_;  // turn's body rate: n is fixed in R_c's frame
   ref.Omega_d_dot = flip.accel * n_;
   const LeeWrench w = lee_control(params_, gains_, s, ref);
+  if (!w.F.allFinite() || !std::isfinite(w.f) || !w.M.allFinite()) {
+    // A finite state so large (|x|, |v| near 1e308) that the gains times it overflow.
+    std::ostringstream os;
+    os << "Lee's control law overflowed: F = " << detail::format_matrix(w.F.transpose()) << " N, f = " << w.f
+       << " N, M = " << detail::format_matrix(w.M.transpose()) << " N m at t = " << t << " s";
+    throw SolverError(os.str());
+  }
 
   out.wrench(kThrust) = w.f;
   out.wrench.segment<3>(kTauPhi) = w.M;

@@ -95,3 +95,33 @@ TEST(GeometricSdreController, RefusesTheFuzzedNaNBodyRateInsteadOfCommandingANaN
       error_of([&] { ctrl.update(2.0, State::Zero(), so3::exp(Vec3(0, 0, -1.0490654447121657e+72)), omega, out); });
   EXPECT_HAS(msg, "omega [rad/s] must be finite");
 }
+
+// The input fuzz_control_step found: a velocity of 4.3e180 m/s. |F| squared past the double
+// range, the plain norm's inf made b3d zero, and R_d was refused as "not a rotation matrix".
+TEST(LeeController, CommandsAFiniteWrenchForAFiniteVelocityWhoseForceSquaredOverflows) {
+  const auto p = QuadrotorParams::paper();
+  LeeController ctrl(p, RegulationConfig::paper());
+  Measurement m;
+  m.x(kDY) = 4.272557051947238e+180;
+  ControlOutput out;
+  ctrl.update(0.0, m, out);
+  EXPECT_TRUE(out.wrench.allFinite());
+  EXPECT_TRUE(so3::is_rotation(out.R_d));
+  // b3d is along -y (F = -k_v v): the thrust axis of R_d points against the velocity.
+  EXPECT_NEAR(out.R_d.col(2).dot(-Vec3::UnitY()), 1.0, 1e-12);
+}
+
+TEST(LeeController, AStateWhoseControlLawOverflowsIsASolverErrorNamingIt) {
+  const auto p = QuadrotorParams::paper();
+  LeeController ctrl(p, RegulationConfig::paper());
+  Measurement m;
+  m.x(kDY) = 1e308;  // k_v v overflows
+  ControlOutput out;
+  std::string msg = "no exception";
+  try {
+    ctrl.update(0.0, m, out);
+  } catch (const SolverError& e) {
+    msg = e.what();
+  }
+  EXPECT_HAS(msg, "Lee's control law overflowed");
+}

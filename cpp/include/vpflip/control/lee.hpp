@@ -119,7 +119,8 @@ LeeWrench lee_control(const QuadrotorParams& params, const LeeConfig& gains, con
 /// step profile is a step in angle with no rate.
 /// PX4 style: construct once, then one update() per control period; update() allocates
 /// nothing and throws nothing for a finite measurement with R a rotation (anything else is refused
-/// by require_valid_measurement, InvalidArgument).
+/// by require_valid_measurement, InvalidArgument), unless the state is so large (near 1e308) that
+/// the control law overflows (SolverError naming F, f and M).
 class LeeController {
  public:
   /// Throws InvalidArgument for invalid params, config or gains (NaN gains: scaled to params).
