@@ -174,12 +174,13 @@ fuzz: deps  ## build the libFuzzer harnesses (clang) and run each for FUZZ_SECON
 # uninitialised memory or leak fails it (--error-exitcode). The executable runs once per core,
 # each on a GoogleTest shard of the cases: valgrind's start-up and the suite's registration
 # took about 10 s per ctest case here (over an hour for the suite), one pass of every case takes
-# a few minutes. Excluded: the HeapCounter cases, which check that the counting allocator
-# (support/) sees allocations; valgrind replaces operator new and malloc in the executable too,
-# so the counter never runs under it (they run in make test and make sanitize).
+# a few minutes. Excluded: the cases that check that the counting allocator (support/) sees
+# allocations (the HeapCounter cases, and the tracker's no-allocation case, which checks its
+# counter before trusting a zero); valgrind replaces operator new and malloc in the executable
+# too, so the counter never runs under it (they run in make test and make sanitize).
 MEMCHECK_OPTIONS := --error-exitcode=1 --leak-check=full --show-leak-kinds=definite,indirect,possible \
   --errors-for-leak-kinds=definite,indirect,possible --track-origins=yes
-MEMCHECK_FILTER := -HeapCounter.*
+MEMCHECK_FILTER := -HeapCounter.*:DreTracker.UpdateAndScheduleEvaluationDoNotAllocate
 memcheck: install  ## the C++ suite (build/cpp) under valgrind memcheck, failing on any report
 	@$(MAKE) --no-print-directory deps APT_PACKAGES="valgrind"
 	@mkdir -p $(BUILD)/memcheck
