@@ -5,6 +5,8 @@
 /// Layout: a method byte, a shape byte (Q and R raw, or formed as C^T C and L L^T so that the
 /// well-posed problems are reached too), A, B, Q (or C), R (or L); then the same problem again
 /// with A perturbed by the rest of the input, which exercises the warm Newton-Kleinman path.
+/// Then the dynamic-size solver (CareSolverDynamic): a size byte (n = 1 + b % 12 states,
+/// m = 1 + (b / 12) % n inputs), a shape byte and A, B, Q (or C), R (or L) of those sizes.
 #include "fuzz_input.hpp"
 
 #include <vpflip/riccati/care.hpp>
@@ -17,8 +19,8 @@ namespace {
 
 using vpflip::fuzz::Input;
 
-void check(const vpflip::CareSolver& solver, vpflip::CareStatus status, const vpflip::Mat6& A,
-           const vpflip::Mat63& B) {
+template <class Solver, class MatA, class MatB>
+void check(const Solver& solver, vpflip::CareStatus status, const MatA& A, const MatB& B) {
   VPFLIP_FUZZ_REQUIRE(status == solver.status());
   VPFLIP_FUZZ_REQUIRE(solver.X().allFinite());
   VPFLIP_FUZZ_REQUIRE(solver.K().allFinite());
@@ -26,11 +28,11 @@ void check(const vpflip::CareSolver& solver, vpflip::CareStatus status, const vp
   const vpflip::CareReport& rep = solver.report();
   VPFLIP_FUZZ_REQUIRE(solver.has_solution());
   VPFLIP_FUZZ_REQUIRE(rep.residual <= solver.options().residual_tolerance);
-  const vpflip::Mat6& X = solver.X();
+  const Eigen::MatrixXd X = solver.X();
   VPFLIP_FUZZ_REQUIRE((X - X.transpose()).cwiseAbs().maxCoeff() <= 1e-8 * X.cwiseAbs().maxCoeff());
   // The closed loop, checked here with Eigen's own eigenvalues rather than the solver's test.
-  const vpflip::Mat6 Acl = A - B * solver.K();
-  Eigen::EigenSolver<vpflip::Mat6> eig(Acl, false);
+  const Eigen::MatrixXd Acl = A - B * solver.K();
+  Eigen::EigenSolver<Eigen::MatrixXd> eig(Acl, false);
   if (eig.info() == Eigen::Success) {
     VPFLIP_FUZZ_REQUIRE(eig.eigenvalues().real().maxCoeff() < 0.0);
   }
@@ -61,5 +63,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     A2(entry % 6, (entry / 6) % 6) += in.real();
   }
   check(solver, solver.solve(A2, B, Q, R), A2, B);
+
+  // Any size.
+  const std::uint8_t size = in.byte();
+  const int n = 1 + size % vpflip::kCareMaxStates;
+  const int m = 1 + (size / vpflip::kCareMaxStates) % n;
+  const std::uint8_t dshape = in.byte();
+  const Eigen::MatrixXd Ad = in.dynamic(n, n), Bd = in.dynamic(n, m);
+  const Eigen::MatrixXd Qd_in = in.dynamic(n, n), Rd_in = in.dynamic(m, m);
+  const Eigen::MatrixXd Qd = (dshape & 1) ? Eigen::MatrixXd(Qd_in.transpose() * Qd_in) : Qd_in;
+  const Eigen::MatrixXd Rd = (dshape & 2) ? Eigen::MatrixXd(Rd_in * Rd_in.transpose()) : Rd_in;
+  vpflip::CareSolverDynamic dynamic(n, m, options);
+  check(dynamic, dynamic.solve(Ad, Bd, Qd, Rd), Ad, Bd);
   return 0;
 }

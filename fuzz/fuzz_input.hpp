@@ -41,6 +41,14 @@ class Input {
     return m;
   }
 
+  Eigen::MatrixXd dynamic(int rows, int cols) {
+    Eigen::MatrixXd m(rows, cols);
+    for (int j = 0; j < cols; ++j) {
+      for (int i = 0; i < rows; ++i) m(i, j) = real();
+    }
+    return m;
+  }
+
   bool empty() const { return pos_ >= size_; }
 
  private:

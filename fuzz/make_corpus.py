@@ -65,7 +65,16 @@ def care_seeds() -> dict[str, bytes]:
     A_rot = [[0.0] * 6 for _ in range(6)]
     A_rot[0][1], A_rot[1][0] = 1.0, -1.0
     perturb = bytes([7]) + doubles(0.01) + bytes([20]) + doubles(-0.02)
+    # The dynamic-size part (after four perturbation entries): CAREX 1 (n = 2, m = 1), and a
+    # 12-state chain of integrators driven at its end with Q = I (size byte 11: n = 12, m = 1).
+    perturb_full = perturb + bytes([1]) + doubles(0.0) + bytes([2]) + doubles(0.0)
+    carex1 = bytes([1, 0]) + mat([[0, 1], [0, 0]]) + mat([[0], [1]]) + mat([[1, 0], [0, 2]]) + mat([[1]])
+    chain = [[1.0 if j == i + 1 else 0.0 for j in range(12)] for i in range(12)]
+    chain12 = (bytes([11, 0]) + mat(chain) + mat([[1.0 if i == 11 else 0.0] for i in range(12)])
+               + mat(eye(12)) + mat([[1.0]]))
     return {
+        "dynamic_carex1": bytes([0, 0]) + mat(A) + mat(B) + mat(Q) + mat(eye(3)) + perturb_full + carex1,
+        "dynamic_chain12": bytes([0, 0]) + mat(A) + mat(B) + mat(Q) + mat(eye(3)) + perturb_full + chain12,
         "attitude_hover": bytes([0, 0]) + mat(A) + mat(B) + mat(Q) + mat(eye(3)) + perturb,
         "attitude_hover_sign": bytes([4, 3]) + mat(A) + mat(B) + mat(Q) + mat(eye(3)) + perturb,
         "attitude_hover_doubling": bytes([2, 0]) + mat(A) + mat(B) + mat(Q) + mat(eye(3, 0.5)) + perturb,

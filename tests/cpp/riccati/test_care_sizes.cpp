@@ -5,11 +5,14 @@
 
 #include <gtest/gtest.h>
 #include <vpflip/errors.hpp>
+#include <vpflip/support/heap_counter.hpp>
 #include <vpflip/riccati.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <memory>
 #include <random>
+#include <vector>
 
 namespace {
 
@@ -122,6 +125,37 @@ TEST(CareDynamic, RandomSystemsOfEverySizeAreSolvedAndStabilized) {
     }
   }
   EXPECT_GT(solved, 30);
+}
+
+TEST(CareDynamic, SolvesOfEverySizeNeverTouchTheHeap) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> g(0.0, 1.0);
+  struct Case {
+    MatrixXd A, B, Q, R, A_near;
+  };
+  std::vector<Case> cases;
+  std::vector<std::unique_ptr<CareSolverDynamic>> solvers;
+  for (int n = 1; n <= kCareMaxStates; ++n) {
+    const int m = 1 + n / 2;
+    Case c{MatrixXd(n, n), MatrixXd(n, m), MatrixXd::Identity(n, n), MatrixXd::Identity(m, m), {}};
+    for (int i = 0; i < c.A.size(); ++i) c.A.data()[i] = g(rng);
+    for (int i = 0; i < c.B.size(); ++i) c.B.data()[i] = g(rng);
+    c.A_near = c.A + 1e-4 * MatrixXd::Ones(n, n);
+    cases.push_back(c);
+    solvers.push_back(std::make_unique<CareSolverDynamic>(n, m));
+  }
+  const MatrixXd bad_shape = MatrixXd::Identity(1, 1);
+  int ok = 0;
+  vpflip::support::HeapCounter counter;
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const Case& c = cases[k];
+    ok += solvers[k]->solve(c.A, c.B, c.Q, c.R) == CareStatus::kOk;       // cold
+    ok += solvers[k]->solve(c.A_near, c.B, c.Q, c.R) == CareStatus::kOk;  // warm
+    ok += solvers[k]->solve(c.A, c.B, -c.Q, c.R) == CareStatus::kOk;      // indefinite (or refused)
+    if (k > 0) EXPECT_EQ(solvers[k]->solve(bad_shape, c.B, c.Q, c.R), CareStatus::kWrongSize);
+  }
+  EXPECT_EQ(counter.allocations(), 0u);
+  EXPECT_GE(ok, 2 * kCareMaxStates);
 }
 
 TEST(CareDynamic, ShapesOutsideTheSolversAreRefusedWithTheQuantity) {
