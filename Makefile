@@ -26,7 +26,7 @@ export NPY_DISABLE_CPU_FEATURES ?= X86_V4
 export OPENBLAS_CORETYPE ?= Haswell
 
 .PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench bench-smoke benchmarks bench-compare clean \
-        sanitize \
+        sanitize mutation \
         stubs docs gallery
 
 # Every target with one line each: the "## " comment after its name.
@@ -115,6 +115,13 @@ sanitize: deps  ## the C++ suite under AddressSanitizer + UBSan (clang), failing
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 	cd $(SANITIZE_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
+
+# The mutation run (tools/mutation_run.py): each mutant of the core's key lines built in
+# build/mutation and run against the C++ suite and a fast Python subset; writes docs/mutation.md.
+# About an hour on 2 cores, so neither make test nor .ci/run calls it. MUTANTS=A1,I2 re-runs some.
+MUTANTS ?=
+mutation: install  ## the mutation run over the core's key lines (long; writes docs/mutation.md)
+	$(PY) tools/mutation_run.py --jobs $(JOBS) $(if $(MUTANTS),--only $(MUTANTS))
 
 bench: deps  ## build (Release) and run the Google Benchmark suite
 	cmake -S . -B $(BUILD)/bench -G Ninja -DVPFLIP_BUILD_BENCH=ON -DCMAKE_BUILD_TYPE=Release

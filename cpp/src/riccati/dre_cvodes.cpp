@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <sstream>
@@ -23,6 +24,9 @@
 namespace vpflip::dre_impl {
 
 namespace {
+
+/// CVODES's smallest step, as a fraction of the horizon [-].
+constexpr double kMinStepOfHorizon = 1e-12;
 
 int rhs_callback(realtype t, N_Vector y, N_Vector ydot, void* user_data) {
   auto* sw = static_cast<Sweep*>(user_data);
@@ -34,7 +38,9 @@ int rhs_callback(realtype t, N_Vector y, N_Vector ydot, void* user_data) {
   }
   // Non-finite values: recoverable, CVODES retries with a smaller step and reports
   // CV_REPTD_RHSFUNC_ERR (or CV_FIRST_RHSFUNC_ERR) when that does not help.
-  return all_finite(N_VGetArrayPointer(ydot), sw->n) ? 0 : 1;
+  if (all_finite(N_VGetArrayPointer(ydot), sw->n)) return 0;
+  sw->nonfinite_rhs_t = t;
+  return 1;
 }
 
 int jac_callback(realtype t, N_Vector y, N_Vector /*fy*/, SUNMatrix J, void* user_data,
@@ -125,6 +131,11 @@ void run_cvodes(Sweep& sw, double t0, double tf, const double* yf, const DreOpti
   check_setup(CVodeSStolerances(cv, opt.rtol, opt.atol), "CVodeSStolerances", sw);
   check_setup(CVodeSetMaxNumSteps(cv, opt.max_steps), "CVodeSetMaxNumSteps", sw);
   if (opt.max_step > 0.0) check_setup(CVodeSetMaxStep(cv, opt.max_step), "CVodeSetMaxStep", sw);
+  // A step below 1e-12 of the horizon means the sweep cannot pass a point (a right-hand side
+  // that is not finite beyond it, a blow-up): CVODES then fails there within a few steps
+  // (CV_CONV_FAILURE, CV_ERR_FAILURE) instead of creeping towards it for dre.max_steps steps.
+  const double h_min = kMinStepOfHorizon * (tf - t0);
+  check_setup(CVodeSetMinStep(cv, h_min), "CVodeSetMinStep", sw);
   check_setup(CVodeSetStopTime(cv, t0), "CVodeSetStopTime", sw);
   check_setup(CVodeSetLinearSolver(cv, LS.get(), A.get()), "CVodeSetLinearSolver", sw);
   if (opt.analytic_jacobian) check_setup(CVodeSetJacFn(cv, jac_callback), "CVodeSetJacFn", sw);
@@ -150,8 +161,18 @@ void run_cvodes(Sweep& sw, double t0, double tf, const double* yf, const DreOpti
       std::ostringstream os;
       os.precision(12);
       os << label << " failed at t = " << t_reached << " s with " << flag_name(flag) << ": "
-         << (sw.cvodes_message.empty() ? "(no message)" : sw.cvodes_message)
-         << " (no gain schedule is returned)";
+         << (sw.cvodes_message.empty() ? "(no message)" : sw.cvodes_message);
+      if (std::isfinite(sw.nonfinite_rhs_t)) {
+        os << "; the right-hand side (K, s or the problem's data) was not finite at t = " << sw.nonfinite_rhs_t << " s";
+      } else {
+        double h_last = 0.0;
+        CVodeGetCurrentStep(cv, &h_last);
+        if (std::abs(h_last) <= 1.001 * h_min) {
+          os << "; the step fell to its minimum " << h_min << " s: K or s grow without bound there "
+             << "(the problem is singular or unbounded near that time)";
+        }
+      }
+      os << " (no gain schedule is returned)";
       throw SolverError(os.str());
     }
     const double* yy = N_VGetArrayPointer(y.get());

@@ -12,6 +12,7 @@
 #include "linalg/symmetric_pack.hpp"
 
 #include <exception>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,8 @@ struct Sweep {
   long extra_rhs = 0;
   std::exception_ptr rhs_error;
   std::string cvodes_message;
+  /// The last time the right-hand side was not finite (CVODES retried smaller steps), or NaN.
+  double nonfinite_rhs_t = std::numeric_limits<double>::quiet_NaN();
 
   void unpack(const double* y, Mat6& K, Vec6& s) const {
     if (full36) {

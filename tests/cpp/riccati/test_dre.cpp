@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -313,6 +314,15 @@ TEST_F(DreSweep, StepBudgetExhaustionIsASolverErrorNamingTheBudget) {
                SolverError);
 }
 
+// A double integrator per axis (x'' = u) with the reference at (1, 1, 1).
+void double_integrators(Mat6& A, Mat63& B, Vec3& r) {
+  A.setZero();
+  A.topRightCorner<3, 3>().setIdentity();
+  B.setZero();
+  B.bottomRows<3>().setIdentity();
+  r.setOnes();
+}
+
 // A problem whose A becomes NaN before t = 1.5 s (a broken model), or throws.
 class BrokenProblem final : public DreProblem {
  public:
@@ -320,11 +330,7 @@ class BrokenProblem final : public DreProblem {
   double t_initial() const override { return 0.0; }
   double t_final() const override { return 3.0; }
   void evaluate(double t, Mat6& A, Mat63& B, Vec3& r) const override {
-    A.setZero();
-    A.topRightCorner<3, 3>().setIdentity();
-    B.setZero();
-    B.bottomRows<3>().setIdentity();
-    r.setOnes();
+    double_integrators(A, B, r);
     if (t < 1.5) {
       if (throws_) throw InvalidArgument("broken model at t = " + std::to_string(t));
       A(4, 1) = std::nan("");
@@ -358,6 +364,84 @@ TEST(DreSweepFailure, ErrorsOfTheProblemPropagateUnchanged) {
   }
 }
 
+// A time-varying problem (a double integrator per axis with a stiffness that varies in time,
+// and a moving reference), smooth on [0, 2] s: the RK4 sweep's error shrinks by 2^4 per halving.
+class VaryingProblem final : public DreProblem {
+ public:
+  double t_initial() const override { return 0.0; }
+  double t_final() const override { return 2.0; }
+  void evaluate(double t, Mat6& A, Mat63& B, Vec3& r) const override {
+    A.setZero();
+    A.topRightCorner<3, 3>().setIdentity();
+    A.bottomLeftCorner<3, 3>() = -(1.0 + 0.5 * std::sin(3.0 * t)) * Mat3::Identity();
+    A(3, 4) = 0.3 * std::cos(2.0 * t);
+    B.setZero();
+    B.bottomRows<3>().setIdentity();
+    r << std::sin(2.0 * t), std::cos(t), 0.5 * t * t;
+  }
+};
+
+double rk4_sweep_error(const DreProblem& prob, double step, const GainSchedule& fine) {
+  DreOptions o;
+  o.method = DreMethod::kRk4;
+  o.rk4_step = step;
+  const GainSchedule g = riccati_sweep(prob, TrackingWeights{}, o);
+  Mat6 K, Kf;
+  Vec6 s, sf;
+  g.evaluate(0.0, K, s);  // the end of the backward sweep: every step's error has accumulated
+  fine.evaluate(0.0, Kf, sf);
+  return std::max((K - Kf).norm() / Kf.norm(), (s - sf).norm() / sf.norm());
+}
+
+TEST(DreRk4, HalvingTheStepDividesTheErrorBySixteen) {
+  const VaryingProblem prob;
+  DreOptions fine_o;
+  fine_o.method = DreMethod::kRk4;
+  fine_o.rk4_step = 0.1 / 64;
+  const GainSchedule fine = riccati_sweep(prob, TrackingWeights{}, fine_o);
+  const double e1 = rk4_sweep_error(prob, 0.1, fine), e2 = rk4_sweep_error(prob, 0.05, fine),
+               e3 = rk4_sweep_error(prob, 0.025, fine);
+  // Measured: 15.89 and 15.98 (e3 = 1.9e-7).
+  EXPECT_NEAR(e1 / e2, 16.0, 2.0) << e1 << " " << e2;
+  EXPECT_NEAR(e2 / e3, 16.0, 2.0) << e2 << " " << e3;
+  EXPECT_GT(e3, 1e-12);  // the truncation error, well above round-off
+}
+
+// A problem whose model overflows (finite entries of 1e308) before t = 1.2 s: CVODES's
+// steps into that region fail, and the sweep stops there, within a few steps (the smallest
+// step is 1e-12 of the horizon), with CVODES's flag and message and where the right-hand side
+// stopped being finite.
+class OverflowingProblem final : public DreProblem {
+ public:
+  double t_initial() const override { return 0.0; }
+  double t_final() const override { return 3.0; }
+  void evaluate(double t, Mat6& A, Mat63& B, Vec3& r) const override {
+    double_integrators(A, B, r);
+    if (t < 1.2) A(4, 1) = std::numeric_limits<double>::max();
+  }
+};
+
+TEST(DreSweepFailure, CvodesFailingMidSweepIsASolverErrorWithTheTimeAndTheReason) {
+  const OverflowingProblem prob;
+  for (DreLinearSolver ls : {DreLinearSolver::kOptimizedDense, DreLinearSolver::kSundialsDense}) {
+    DreOptions o;
+    o.linear_solver = ls;
+    const std::string msg = error_message([&] { riccati_sweep(prob, TrackingWeights{}, o); });
+    EXPECT_THROW(riccati_sweep(prob, TrackingWeights{}, o), SolverError);
+    // "<label> failed at t = <t> s with CV_<FLAG>: CVODES::CVode: <message> (no gain schedule ...)"
+    const auto at = msg.find("failed at t = ");
+    ASSERT_NE(at, std::string::npos) << msg;
+    const double t = std::stod(msg.substr(at + 14));
+    EXPECT_GE(t, 1.2) << msg;  // where the sweep got to: mid-sweep, at the overflow
+    EXPECT_LT(t, 1.3) << msg;
+    EXPECT_NE(msg.find(" with CV_"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("CVODES::CVode: "), std::string::npos) << msg;
+    EXPECT_NE(msg.find("the right-hand side (K, s or the problem's data) was not finite at t = 1.2"),
+              std::string::npos) << msg;
+    EXPECT_NE(msg.find("no gain schedule is returned"), std::string::npos) << msg;
+  }
+}
+
 TEST(DreSweepFailure, AttitudeReferenceThroughGimbalLockIsASolverError) {
   // theta = pi/2 at t = 1.5 s: J(xi2) of eq. 23 is singular there.
   Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(31, 0.0, 3.0);
@@ -372,8 +456,8 @@ TEST(DreSweepFailure, AttitudeReferenceThroughGimbalLockIsASolverError) {
                   TrackingWeights::attitude_paper());
   });
   // J^-1 grows without bound near theta = pi/2: the sweep stops there instead of returning
-  // a schedule with infinite gains.
-  EXPECT_NE(msg.find("non-finite"), std::string::npos) << msg;
+  // a schedule with infinite gains (CVODES's step falls to its minimum just before 1.5 s).
+  EXPECT_NE(msg.find("K or s grow without bound there"), std::string::npos) << msg;
   EXPECT_NE(msg.find("failed at t = 1.5"), std::string::npos) << msg;
   EXPECT_THROW(riccati_sweep(QuadrotorParams::paper(), ref, DreSubsystem::kAttitude,
                              TrackingWeights::attitude_paper()),

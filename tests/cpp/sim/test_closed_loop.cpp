@@ -6,6 +6,7 @@
 
 #include <vpflip/control/regulation.hpp>
 #include <vpflip/plant/euler.hpp>
+#include <vpflip/plant/paper_eq7.hpp>
 #include <vpflip/plant/rigid_body.hpp>
 #include <vpflip/sim.hpp>
 
@@ -65,6 +66,35 @@ class EulerPd {
 struct KeepAll {
   void record(const sim::StepRecord& r) { records.push_back(r); }
   std::vector<sim::StepRecord> records;
+};
+
+/// A fault of the test's own: the wrapped plant's derivative turns NaN from t_fault on, in one
+/// slot of y (slot >= 0) or in the body rate (slot < 0): what a broken model or effect does.
+template <class Base>
+class NanFrom {
+ public:
+  static constexpr int kDim = Base::kDim;
+  static constexpr bool kIntegratesAttitude = Base::kIntegratesAttitude;
+  using State = typename Base::State;
+  using Derivative = typename Base::Derivative;
+
+  NanFrom(const Base& base, double t_fault, int slot) : base_(base), t_fault_(t_fault), slot_(slot) {}
+  State initial_state(const vpflip::State& x0, const Mat3& R0) const { return base_.initial_state(x0, R0); }
+  void derivative(double t, const State& s, const plant::ActuatorCommand& u, Derivative& d) const {
+    base_.derivative(t, s, u, d);
+    if (t < t_fault_) return;
+    if (slot_ >= 0) {
+      d.y_dot(slot_) = std::nan("");
+    } else {
+      d.omega(0) = std::nan("");
+    }
+  }
+  void measure(const State& s, control::Measurement& m) const { base_.measure(s, m); }
+
+ private:
+  Base base_;
+  double t_fault_;
+  int slot_;
 };
 
 }  // namespace
@@ -161,4 +191,51 @@ TEST(ClosedLoop, AThrowingPlantStopsTheRunWithTheStepAndTheReason) {
   EXPECT_EQ(status.failed_step, 0);
   EXPECT_NE(status.message.find("J(xi2) is singular"), std::string::npos) << status.message;
   EXPECT_NE(status.message.find("step 0"), std::string::npos) << status.message;
+}
+
+template <class Base>
+void expect_nan_fault_reported(const Base& base, const char* name) {
+  // The RK4 step from step 250 (t = 0.25 s) to 251 evaluates the plant at 0.25, 0.2505 (twice)
+  // and 0.251 s. A fault from 0.2505 s on reaches a stage's state, which the plant refuses:
+  // "failed at step 250 (t = 0.25 s): velocity must be finite, got nan ...". A fault from
+  // 0.2508 s on reaches only the last stage, so the step ends in a NaN state, which the loop
+  // stops: "diverged at step 251 (t = 0.251 s): ... non-finite" (the Lie-group step refuses the
+  // NaN rate itself, at step 250). Either way the sink got steps 0..250, all finite.
+  const auto params = QuadrotorParams::paper();
+  const auto config = control::RegulationConfig::paper();
+  const VariablePitchAllocator allocator(params);
+  sim::SimConfig cfg;
+  cfg.t_final = 1.0;
+  for (auto integ : {sim::AttitudeIntegrator::kRk4, sim::AttitudeIntegrator::kLieGroup}) {
+    for (int slot : {3, 5, -1}) {
+      if (slot < 0 && !Base::kIntegratesAttitude) continue;  // eq. 6 has no R to integrate
+      for (double t_fault : {0.2505, 0.2508}) {
+        cfg.attitude_integrator = integ;
+        const NanFrom<Base> plant(base, t_fault, slot);
+        control::GeometricSdreController controller(params, config);
+        KeepAll sink;
+        const sim::RunStatus status = sim::run_closed_loop(plant, controller, allocator, cfg, sink);
+        const bool lie_rate = integ == sim::AttitudeIntegrator::kLieGroup && slot < 0;
+        const int step = (t_fault < 0.2506 || lie_rate) ? 250 : 251;
+        const std::string what = std::string(name) + " integrator " + std::to_string(int(integ)) + " slot " +
+                                 std::to_string(slot) + " fault at " + std::to_string(t_fault) + ": " + status.message;
+        ASSERT_FALSE(status.ok) << what;
+        EXPECT_EQ(status.failed_step, step) << what;
+        EXPECT_NE(status.message.find(step == 250 ? "failed at step 250 (t = 0.25 s): " : "diverged at step 251 (t = 0.251 s): "),
+                  std::string::npos) << what;
+        EXPECT_NE(status.message.find(step == 250 ? "must be finite, got nan" : "non-finite"), std::string::npos) << what;
+        ASSERT_EQ(sink.records.size(), 251u) << what;
+        for (const auto& r : sink.records) {
+          ASSERT_TRUE(r.state.x.allFinite() && r.state.R.allFinite() && r.allocation.applied.allFinite()) << what;
+        }
+      }
+    }
+  }
+}
+
+TEST(ClosedLoop, ANanInTheStateMidRunStopsTheRunAtItsStepWithTheReason) {
+  const auto params = QuadrotorParams::paper();
+  expect_nan_fault_reported(plant::RigidBody(params), "rigid body");
+  expect_nan_fault_reported(plant::PaperEq7(params), "eq. 7");
+  expect_nan_fault_reported(plant::Euler(params), "eq. 6");
 }
