@@ -211,8 +211,9 @@ def configure(jobs: int) -> None:
         sys.exit("configure failed:\n" + out[-4000:])
 
 
-def build(jobs: int) -> tuple[bool, str]:
-    code, out = run(["cmake", "--build", str(BUILD), "-j", str(jobs)], cwd=ROOT, timeout=3600)
+def build(jobs: int, target: str | None = None) -> tuple[bool, str]:
+    cmd = ["cmake", "--build", str(BUILD), "-j", str(jobs)] + (["--target", target] if target else [])
+    code, out = run(cmd, cwd=ROOT, timeout=3600)
     return code == 0, out
 
 
@@ -317,6 +318,7 @@ def main() -> None:
     ap.add_argument("--only", help="comma-separated mutant ids (the others keep their results)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--table", action="store_true", help="only rewrite docs/mutation.md from results.json")
+    ap.add_argument("--skip-done", action="store_true", help="skip the mutants results.json has (resume)")
     ap.add_argument("--tree", metavar="REV", help="mutate commit REV instead of the working tree (e.g. the "
                     "commit before new tests, for the kill rate before them)")
     args = ap.parse_args()
@@ -332,8 +334,11 @@ def main() -> None:
         chosen = [m for m in MUTANTS if m.id in want]
         if len(chosen) != len(want):
             sys.exit(f"unknown ids: {sorted(want - {m.id for m in MUTANTS})}")
-    # Mutants of the same file one after another: restoring a file costs one more compile.
-    chosen = sorted(chosen, key=lambda m: (m.file, MUTANTS.index(m)))
+    if args.skip_done:
+        chosen = [m for m in chosen if m.id not in results]
+    # Mutants of the same file one after another (restoring a file costs one more compile), the
+    # sources before the headers (a header recompiles every file that includes it).
+    chosen = sorted(chosen, key=lambda m: (m.file.startswith("cpp/include"), m.file, MUTANTS.index(m)))
 
     SRC.mkdir(parents=True, exist_ok=True)
     sync_tree(tree)
@@ -357,14 +362,20 @@ def main() -> None:
             t1 = time.time()
             text = tree[m.file].decode()
             (SRC / m.file).write_text(text.replace(m.original, m.replacement, 1))
-            ok, out = build(args.jobs)
+            # The C++ suite first; the module (whose bindings include the simulator's headers)
+            # is built only for a mutant the C++ suite misses.
+            ok, out = build(args.jobs, "vpflip_tests")
             if not ok:
                 r = {"killed": True, "by": "build"}
             else:
                 passed, by = ctest(args.jobs)
                 if passed:
-                    stage_python()
-                    passed, by = pytest(PY_SUBSET)
+                    ok, out = build(args.jobs)
+                    if ok:
+                        stage_python()
+                        passed, by = pytest(PY_SUBSET)
+                    else:
+                        passed, by = False, "build"
                 r = {"killed": not passed, "by": by}
             prev = results.get(m.id)
             r["first"] = prev["first"] if prev else {"killed": r["killed"], "by": r["by"]}

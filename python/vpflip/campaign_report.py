@@ -94,7 +94,7 @@ def _figures(df: Any, out: Path) -> dict[str, Path]:
         fig.suptitle("success against each sampled parameter (binned; 95 % Wilson intervals)")
         fig.tight_layout()
         files["params"] = figs / "success_by_parameter.png"
-        fig.savefig(files["params"], dpi=90)
+        _save_png(fig, files["params"])
         plt.close(fig)
     metrics = [(m, lab) for m, lab in DISTRIBUTION_METRICS if m in df.columns]
     df = _completed(df)
@@ -111,9 +111,20 @@ def _figures(df: Any, out: Path) -> dict[str, Path]:
     axes.flat[0].legend(fontsize=8)
     fig.tight_layout()
     files["metrics"] = figs / "metric_distributions.png"
-    fig.savefig(files["metrics"], dpi=90)
+    _save_png(fig, files["metrics"])
     plt.close(fig)
     return files
+
+
+def _save_png(fig: Any, path: Path) -> None:
+    """The figure as a PNG, written atomically (a killed report leaves no truncated image)."""
+    import io
+
+    from vpflip._io import atomic_write_bytes
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90)
+    atomic_write_bytes(path, buf.getvalue())
 
 
 def _completed(df: Any) -> Any:

@@ -44,14 +44,19 @@ def _parse_angle(v: Any) -> float | None:
     if isinstance(v, bool):
         return None
     if isinstance(v, (int, float)):
-        return float(v)
+        try:
+            return float(v)
+        except OverflowError:  # an int beyond the floats (a dict, not TOML, can hold one)
+            return math.inf
     if isinstance(v, str):
         m = _ANGLE_RE.match(v)
         if m:
             coef = m.group(1)
+            if coef.lstrip("+-") == ".":  # "." and "-." have no digits: not a coefficient
+                return None
             c = 1.0 if coef in ("", "+") else -1.0 if coef == "-" else float(coef)
             d = float(m.group(2)) if m.group(2) else 1.0
-            return c * PI / d
+            return c * PI / d if d != 0 else None  # "pi/0" is no angle
     return None
 
 
@@ -67,7 +72,7 @@ def _coerce(path: str, spec: Key, v: Any) -> Any:
     if spec.kind == "float":
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise bad("must be a number")
-        out: Any = float(v)
+        out: Any = _parse_angle(v)  # a float; an int beyond the floats becomes inf
         if not math.isfinite(out):
             raise bad("must be finite")
     elif spec.kind == "angle":

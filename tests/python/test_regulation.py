@@ -25,9 +25,10 @@ def gpgv():
 
 
 def test_both_controllers_reach_the_target(geometric, gpgv):
-    for run in (geometric, gpgv):
+    # Measured: 0.0368 m (geometric), 0.0144 m (GPGV); the bounds are 1.5x.
+    for run, bound in ((geometric, 0.055), (gpgv, 0.022)):
         assert run.ok, run.message
-        assert run.metrics["final_position_error_m"] < 0.1
+        assert run.metrics["final_position_error_m"] < bound
         assert run.metrics["steps"] == 6000
         assert np.all(np.isfinite(run.states))
 
@@ -53,7 +54,7 @@ def test_geometric_flip_is_smoother_than_gpgv(geometric, gpgv):
 
 
 def test_psi_goes_to_zero(geometric):
-    assert geometric.metrics["final_psi"] < 1e-4
+    assert geometric.metrics["final_psi"] < 3.3e-8  # measured 2.19e-8 (1.5x)
     assert geometric.log["psi"].max() > 1.0  # the flip does open a large attitude error
 
 
@@ -89,8 +90,8 @@ def test_rigid_body_plant_flips_too():
     run = simulate(load_scenario("regulation-geometric").with_overrides(
         **{"simulation.plant": "rigid_body", "simulation.attitude_integrator": "lie_group"}))
     assert run.ok, run.message
-    assert run.metrics["final_position_error_m"] < 0.1
-    assert run.metrics["final_psi"] < 1e-3
+    assert run.metrics["final_position_error_m"] < 0.055  # measured 0.0368 m (1.5x)
+    assert run.metrics["final_psi"] < 3.3e-8  # measured 2.17e-8 (1.5x)
 
 
 def test_metrics_carry_every_design_key(geometric):

@@ -22,14 +22,14 @@ def test_tracking_flips_and_ends_near_the_target(tracking):
     assert tracking.ok, tracking.message
     m = tracking.metrics
     assert m["final_euler_rad"][0] == pytest.approx(math.pi, abs=0.05)
-    assert m["final_position_error_m"] < 0.1
+    assert m["final_position_error_m"] < 0.045  # measured 0.0302 m (1.5x)
     assert m["steps"] == 3000
 
 
 def test_tracking_error_is_zero_at_the_start_and_stays_bounded(tracking):
     m = tracking.metrics
     assert m["tracking_error_initial_m"] == 0.0
-    assert m["tracking_error_max_m"] < 0.2
+    assert m["tracking_error_max_m"] < 0.045  # measured 0.0302 m, at the end (1.5x)
     err = np.linalg.norm(tracking.log["x"][:, :3] - tracking.log["reference"][:, :3], axis=1)
     # section 6-3: the error grows towards the end of the motion
     assert err[-1] > err[len(err) // 4]
@@ -90,7 +90,7 @@ def test_non_positive_tracking_weights_are_rejected():
 def test_tracking_succeeds_across_step_size_and_allocation_mode(overrides):
     run = simulate(load_scenario("tracking").with_overrides(**overrides))
     assert run.ok, run.message
-    assert run.metrics["final_position_error_m"] < 0.1
+    assert run.metrics["final_position_error_m"] < 0.046  # measured 0.0305 m (converged), 0.0300 m (dt = 0.5 ms)
 
 
 def test_tracking_files_carry_the_reference_columns(tmp_path, tracking):

@@ -111,7 +111,7 @@ TEST(RunRegulation, AServoLagTooShortForTheStepIsRefusedAndOneAtTheLimitFlies) {
   cfg.effects.actuator.time_constant = 0.37e-3;  // dt / tau = 2.70
   const auto r = paper_geometric(cfg);
   EXPECT_TRUE(r.ok) << r.message;
-  EXPECT_LT(r.metrics.final_position_error, 0.1);
+  EXPECT_LT(r.metrics.final_position_error, 0.055);  // measured 0.0368 m (1.5x)
 }
 
 TEST(RunRegulation, AVehicleThatCannotHoverIsRefusedBeforeAnythingRuns) {
