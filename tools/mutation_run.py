@@ -143,6 +143,27 @@ MUTANTS = [
 ]
 
 
+#: Survivors that are not equivalent, with the test added for them (until a re-run records it).
+NOTES = {
+    "L1": "not equivalent: every plant refuses a non-finite stage state, so without the check a NaN is "
+          "still reported, one call later, by the plant or the controller. Added: "
+          "ClosedLoop.ANanInTheStateMidRunStopsTheRunAtItsStepWithTheReason faults only the last RK4 stage "
+          "and expects the loop's own \"diverged at step 251 ... non-finite\" (not re-run yet)",
+    "I8": "not equivalent: the suite's Lie-group tests turn at a constant rate, where every stage rate is the "
+          "same. Added: Rk4Step.BothAttitudeIntegratorsAreFourthOrderWhenTheDerivativeDependsOnR, whose rate "
+          "varies and whose derivative depends on each stage's R (not re-run yet)",
+    "I9": "not equivalent: as I8 (constant rates make the stage rates equal). Added: "
+          "Rk4Step.BothAttitudeIntegratorsAreFourthOrderWhenTheDerivativeDependsOnR (not re-run yet)",
+    "C5": "equivalent as to which X is accepted: with Q PSD (checked on input) the stabilizing solution is "
+          "unique and PSD, so the check is reached only for a candidate that is not certified stable and "
+          "decides only its status (NOT_POSITIVE_SEMIDEFINITE instead of NOT_STABILIZING); no test asserts "
+          "that status (the CARE's status tests are the CARE work of issue 16)",
+    "C3": "not equivalent: a candidate X that does not stabilize A - B K would be accepted. Added: "
+          "test_properties_care.py asserts A - B K Hurwitz and X PSD for every X returned on 300 random "
+          "systems (not re-run yet)",
+}
+
+
 def tree_contents(rev: str | None) -> dict[str, bytes]:
     """Every file of the tree to mutate: commit `rev`, or the working tree (tracked files plus
     new ones not ignored, such as tests not committed yet)."""
@@ -290,7 +311,7 @@ def write_table(results: dict) -> None:
         verdict = "killed" if r["killed"] else ("equivalent" if m.equivalent else "**survived**")
         first = r["first"]
         first_text = f"killed ({first['by']})" if first["killed"] else "survived"
-        note = m.equivalent if (m.equivalent and not r["killed"]) else ""
+        note = (m.equivalent or NOTES.get(m.id, "")) if not r["killed"] else ""
         rows.append(f"| {m.id} | `{m.file}` | {m.what} | {verdict} | {r['by']} | {first_text} | {note} |")
     lines = [
         "# Mutation run",
@@ -303,9 +324,11 @@ def write_table(results: dict) -> None:
         "is the result against the suite before the tests added for the survivors (issue 16).",
         "",
         f"**Kill rate: {killed} / {len(done)}** ({100.0 * killed / max(len(done), 1):.0f} %); at the first run "
-        f"{first_killed} / {len(done)} ({100.0 * first_killed / max(len(done), 1):.0f} %).",
+        f"{first_killed} / {len(done)} ({100.0 * first_killed / max(len(done), 1):.0f} %)"
+        + (f"; {len(MUTANTS) - len(done)} of the {len(MUTANTS)} mutants not run yet" if len(done) < len(MUTANTS) else "")
+        + ".",
         "",
-        "| id | file | mutation | result | killed by | first run | why equivalent |",
+        "| id | file | mutation | result | killed by | first run | why equivalent / the test added |",
         "| --- | --- | --- | --- | --- | --- | --- |",
         *rows,
         "",
