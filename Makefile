@@ -26,7 +26,7 @@ export NPY_DISABLE_CPU_FEATURES ?= X86_V4
 export OPENBLAS_CORETYPE ?= Haswell
 
 .PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench bench-smoke benchmarks bench-compare clean \
-        sanitize sanitize-python fuzz memcheck \
+        sanitize sanitize-python fuzz memcheck mutation \
         stubs docs gallery
 
 # Every target with one line each: the "## " comment after its name.
@@ -195,6 +195,12 @@ memcheck: install  ## the C++ suite (build/cpp) under valgrind memcheck, failing
 	  tail -n 3 $(BUILD)/memcheck/shard-$$i.log; grep -E "ERROR SUMMARY|definitely lost" $(BUILD)/memcheck/shard-$$i.valgrind.log; \
 	done; \
 	if [ $$status != 0 ]; then echo "memcheck: reports or failures (logs in $(BUILD)/memcheck/)"; exit 1; fi
+# The mutation run (tools/mutation_run.py): each mutant of the core's key lines built in
+# build/mutation and run against the C++ suite and a fast Python subset; writes docs/mutation.md.
+# About an hour on 2 cores, so neither make test nor .ci/run calls it. MUTANTS=A1,I2 re-runs some.
+MUTANTS ?=
+mutation: install  ## the mutation run over the core's key lines (long; writes docs/mutation.md)
+	$(PY) tools/mutation_run.py --jobs $(JOBS) $(if $(MUTANTS),--only $(MUTANTS))
 
 bench: deps  ## build (Release) and run the Google Benchmark suite
 	cmake -S . -B $(BUILD)/bench -G Ninja -DVPFLIP_BUILD_BENCH=ON -DCMAKE_BUILD_TYPE=Release
