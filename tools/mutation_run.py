@@ -138,8 +138,8 @@ MUTANTS = [
            "CARE: the eigenvalue stability check always passes"),
     Mutant("C5", CARE, "return w.ldlt.vectorD().minCoeff() >= -tolerance * scale;", "return true;",
            "CARE: the PSD check of X always passes"),
-    Mutant("C6", CARE, "if (!q_check.satisfies(Definiteness::kPositiveSemidefinite)) {", "if (false) {",
-           "CARE: Q's PSD check removed"),
+    Mutant("C6", CARE, "if (!q_check.symmetric) {", "if (false) {",
+           "CARE: Q's symmetry check removed (Q need not be PSD since issue 16's CARE work)"),
 ]
 
 

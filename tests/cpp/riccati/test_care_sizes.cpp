@@ -88,6 +88,24 @@ TEST(CareDynamic, CarexExamplesOneAndTwoMatchTheirClosedForms) {
   EXPECT_LT((sol.X - (1 + std::sqrt(2.0)) * Q).norm(), 1e-12 * Q.norm());
 }
 
+TEST(CareDynamic, NearlyUncontrollableCarex7IsRefusedAfterASingularIterationNeverANumber) {
+  // CAREX 7 at eps = 1e-8: B = [1e-8; 0] leaves the unstable mode +1 within 3e-9 (relative) of
+  // uncontrollable and X ~ 2e16. The doubling iteration meets a singular matrix, the sign
+  // method's extraction of X too; the diagnosis calls the pair not stabilizable at its 1e-7
+  // tolerance. (SciPy, which balances the Hamiltonian first, solves it: tests/python/
+  // test_care_carex.py lists it as vpflip's one refusal of a case SciPy solves.)
+  MatrixXd A = MatrixXd::Zero(2, 2), B(2, 1);
+  A(0, 0) = 1.0;
+  A(1, 1) = -2.0;
+  B << 1e-8, 0.0;
+  CareSolverDynamic s(2, 1);
+  EXPECT_EQ(s.solve(A, B, MatrixXd::Ones(2, 2), scalar(1.0)), CareStatus::kNotStabilizable);
+  EXPECT_TRUE(s.report().fell_back);
+  EXPECT_EQ(s.report().first_failure, CareStatus::kSingularIteration);
+  EXPECT_FALSE(s.has_solution());
+  EXPECT_TRUE(s.X().allFinite());
+}
+
 TEST(CareDynamic, ControllersProblemGivesTheFixedSizeSolution) {
   for (const auto& p : {paper_attitude_at(Vec3(0.3, 0.2, 0.1), Vec3(1, 0, 0)),
                         paper_attitude_at(Vec3(1.2, -0.4, 0.3), Vec3(4, -2, 1))}) {
