@@ -65,9 +65,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   check(solver, solver.solve(A2, B, Q, R), A2, B);
 
   // Any size.
-  const std::uint8_t size = in.byte();
-  const int n = 1 + size % vpflip::kCareMaxStates;
-  const int m = 1 + (size / vpflip::kCareMaxStates) % n;
+  const std::uint8_t size_byte = in.byte();
+  const int n = 1 + size_byte % vpflip::kCareMaxStates;
+  const int m = 1 + (size_byte / vpflip::kCareMaxStates) % n;
   const std::uint8_t dshape = in.byte();
   const Eigen::MatrixXd Ad = in.dynamic(n, n), Bd = in.dynamic(n, m);
   const Eigen::MatrixXd Qd_in = in.dynamic(n, n), Rd_in = in.dynamic(m, m);
