@@ -81,7 +81,7 @@ TEST(Care, AsymmetricQIsReportedAndIndefiniteQIsSolved) {
   const Mat6 indefinite = diag6(1, 1, 1, -1e-3, 0, 0);
   ASSERT_EQ(s.solve(good.A, good.B, indefinite, good.R), CareStatus::kOk) << s.report().message;
   const Mat6 X = s.X();
-  EXPECT_LT(care_relative_residual(good.A, good.B, indefinite, good.R, X), 1e-10);
+  EXPECT_LT(vpflip::care_relative_residual(good.A, good.B, indefinite, good.R, X), 1e-10);
   const Mat6 Ac = good.A - good.B * s.K();
   EXPECT_LT(Eigen::EigenSolver<Mat6>(Ac).eigenvalues().real().maxCoeff(), 0.0);
   // Rank-deficient PSD is fine (the paper's own Q_o).
