@@ -1,19 +1,31 @@
 #pragma once
 /// @file types.hpp
 /// The one definition of vpflip's state layout (paper eq. 5), wrench layout and fixed-size types.
+///
+/// Every type exists for any scalar S (Vec3T<S>, ..., the flight library is instantiated for
+/// float and double, docs/embedded.md); the plain names are the double ones the host uses.
 
 #include <Eigen/Dense>
 
 namespace vpflip {
 
-using Vec3 = Eigen::Vector3d;
-using Vec4 = Eigen::Vector4d;
-using Vec6 = Eigen::Matrix<double, 6, 1>;
-using Mat3 = Eigen::Matrix3d;
-using Mat4 = Eigen::Matrix4d;
-using Mat6 = Eigen::Matrix<double, 6, 6>;
-using Mat63 = Eigen::Matrix<double, 6, 3>;
-using Mat36 = Eigen::Matrix<double, 3, 6>;
+template <class S> using Vec3T = Eigen::Matrix<S, 3, 1>;
+template <class S> using Vec4T = Eigen::Matrix<S, 4, 1>;
+template <class S> using Vec6T = Eigen::Matrix<S, 6, 1>;
+template <class S> using Mat3T = Eigen::Matrix<S, 3, 3>;
+template <class S> using Mat4T = Eigen::Matrix<S, 4, 4>;
+template <class S> using Mat6T = Eigen::Matrix<S, 6, 6>;
+template <class S> using Mat63T = Eigen::Matrix<S, 6, 3>;
+template <class S> using Mat36T = Eigen::Matrix<S, 3, 6>;
+
+using Vec3 = Vec3T<double>;
+using Vec4 = Vec4T<double>;
+using Vec6 = Vec6T<double>;
+using Mat3 = Mat3T<double>;
+using Mat4 = Mat4T<double>;
+using Mat6 = Mat6T<double>;
+using Mat63 = Mat63T<double>;
+using Mat36 = Mat36T<double>;
 
 /// Slots of the 12-state vector of eq. 5:
 /// x = [x, y, z, phi, theta, psi, dx, dy, dz, dphi, dtheta, dpsi], SI units, radians.
@@ -41,7 +53,8 @@ static constexpr int kEuler = kPhi;
 static constexpr int kVelocity = kDX;
 static constexpr int kEulerRate = kDPhi;
 
-using State = Eigen::Matrix<double, kStateDim, 1>;
+template <class S> using StateT = Eigen::Matrix<S, kStateDim, 1>;
+using State = StateT<double>;
 
 /// Slots of the generalized wrench u = (T, tau_phi, tau_theta, tau_psi) [N, N m].
 enum WrenchIndex : int {
@@ -51,11 +64,13 @@ enum WrenchIndex : int {
   kTauPsi = 3,
 };
 static constexpr int kWrenchDim = 4;
-using Wrench = Eigen::Matrix<double, kWrenchDim, 1>;
+template <class S> using WrenchT = Eigen::Matrix<S, kWrenchDim, 1>;
+using Wrench = WrenchT<double>;
 
 /// Number of rotors; rotors are numbered 1..4 in the paper and 0..3 here.
 static constexpr int kNumRotors = 4;
-using RotorVec = Eigen::Matrix<double, kNumRotors, 1>;
+template <class S> using RotorVecT = Eigen::Matrix<S, kNumRotors, 1>;
+using RotorVec = RotorVecT<double>;
 
 /// Names of the state slots, in order (used for logs, CSV headers and Python).
 inline constexpr const char* kStateNames[kStateDim] = {
