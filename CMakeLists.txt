@@ -115,6 +115,7 @@ endif()
 if(VPFLIP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
+  add_subdirectory(tests/noexcept)
 endif()
 
 if(VPFLIP_BUILD_BENCH)

@@ -76,6 +76,9 @@ consumer-test: cpp  ## install the C++ package and build and run examples/cpp_co
 	cmake -S examples/cpp_consumer -B $(CONSUMER_BUILD) -G Ninja \
 	  -DCMAKE_PREFIX_PATH=$(abspath $(INSTALL_PREFIX))
 	cmake --build $(CONSUMER_BUILD)
+	@# The consumer links vpflip::control alone: no SUNDIALS library on its link line.
+	@if grep -qi sundials $(CONSUMER_BUILD)/build.ninja; then \
+	  echo "consumer-test: the consumer links SUNDIALS"; exit 1; fi
 	$(CONSUMER_BUILD)/vpflip_consumer
 
 # Two workers: the suite's slow tests are independent processes' worth of work each.

@@ -1,7 +1,8 @@
-# A separate project that embeds the installed vpflip core: no Python anywhere.
+# A separate project that embeds the installed vpflip flight library: no Python and no
+# SUNDIALS anywhere (vpflip::control needs Eigen only; `make consumer-test` checks the link).
 cmake_minimum_required(VERSION 3.18)
 project(vpflip_consumer LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
-find_package(vpflip 0.1 REQUIRED)
+find_package(vpflip 0.1 REQUIRED COMPONENTS control)
 add_executable(vpflip_consumer main.cpp)
-target_link_libraries(vpflip_consumer PRIVATE vpflip::core)
+target_link_libraries(vpflip_consumer PRIVATE vpflip::control)

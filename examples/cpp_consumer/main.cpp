@@ -1,5 +1,6 @@
-// Embeds the installed vpflip core with no Python: one model evaluation (eq. 6) and one
-// blade-pitch allocation (eqs. 8-21) at hover, then the README's control step (the lines between
+// Embeds the installed flight library (vpflip::control: no Python, no SUNDIALS): one model
+// evaluation (eq. 6) and one blade-pitch allocation (eqs. 8-21) at hover, then the README's
+// control step (the lines between
 // the markers are quoted by the README; a test keeps the two the same). Exits non-zero when the
 // numbers are not what physics says.
 #include <vpflip/allocation.hpp>

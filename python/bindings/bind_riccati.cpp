@@ -87,7 +87,8 @@ void bind_riccati(py::module_& m) {
       .value("RESIDUAL_TOO_LARGE", CareStatus::kResidualTooLarge)
       .value("NOT_POSITIVE_SEMIDEFINITE", CareStatus::kNotPositiveSemidefinite)
       .value("NOT_STABILIZING", CareStatus::kNotStabilizing)
-      .value("WRONG_SIZE", CareStatus::kWrongSize);
+      .value("WRONG_SIZE", CareStatus::kWrongSize)
+      .value("INVALID_CONFIGURATION", CareStatus::kInvalidConfiguration);
   m.def("care_status_message", [](CareStatus s) { return std::string(to_string(s)); },
         py::arg("status"), "Static text of a CareStatus.");
 

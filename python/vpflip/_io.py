@@ -11,9 +11,9 @@ from pathlib import Path
 _TEMPORARY = re.compile(r"^\..+\.[A-Za-z0-9_]{8}\.tmp$")
 
 
-def prepare_out_dir(out: str | Path, *, force: bool = False) -> Path:
-    """Create `out` for a run. A non-empty existing folder is refused unless force=True; when
-    forced, the temporaries a killed run left in it (and its subfolders) are removed."""
+def check_out_dir(out: str | Path, *, force: bool = False) -> Path:
+    """Refuse `out` as prepare_out_dir would (FileExistsError), without creating anything: a
+    command checks its folder before it runs and creates it once there is something to write."""
     p = Path(out)
     if p.exists() and not p.is_dir():
         raise FileExistsError(f"output path {str(p)!r} exists and is not a folder")
@@ -21,6 +21,13 @@ def prepare_out_dir(out: str | Path, *, force: bool = False) -> Path:
         raise FileExistsError(
             f"output folder {str(p)!r} is not empty; choose another folder or pass force=True (--force)"
         )
+    return p
+
+
+def prepare_out_dir(out: str | Path, *, force: bool = False) -> Path:
+    """Create `out` for a run. A non-empty existing folder is refused unless force=True; when
+    forced, the temporaries a killed run left in it (and its subfolders) are removed."""
+    p = check_out_dir(out, force=force)
     p.mkdir(parents=True, exist_ok=True)
     if force:
         remove_temporaries(p)

@@ -254,7 +254,11 @@ def _run_run(args: argparse.Namespace) -> int:
     if args.overrides:
         s = s.with_overrides(**dict(parse_set(o) for o in args.overrides))
     out = args.out if args.out is not None else Path("out") / s.name
-    prepare_output_dir(out, force=args.force)  # refuse before anything runs
+    # Refuse a non-empty folder before anything runs, but create it only once there is a run to
+    # write: a scenario the core refuses (exit 2) leaves no folder behind.
+    from vpflip._io import check_out_dir
+
+    check_out_dir(out, force=args.force)
     prog = _progress(args)
     with prog.stage(f"{s.name}: {'TPBVP, sweeps and tracking loop' if s['scenario']['kind'] == 'tracking' else 'closed loop'}"):
         run = simulate(s)

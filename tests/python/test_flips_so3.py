@@ -120,8 +120,10 @@ def test_the_other_controllers_fly_the_maneuver_scenarios_by_name(controller, tm
     assert "maneuver" in capsys.readouterr().out
 
 
-def test_a_vector_flip_axis_needs_the_geodesic_profile(capsys):
+def test_a_vector_flip_axis_needs_the_geodesic_profile(capsys, tmp_path):
+    out = tmp_path / "never-written"
     code = main(["run", "regulation-geometric", "--set", "flip.axis=vector", "--no-figures",
-                 "--out", "unused-never-written"])
+                 "--out", str(out)])
     assert code == 2
     assert "flip.axis = vector needs flip.profile = minimum_jerk" in capsys.readouterr().err
+    assert not out.exists()  # a refused scenario creates no folder

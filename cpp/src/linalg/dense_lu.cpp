@@ -14,5 +14,9 @@ template class DenseLU<21>;
 template class DenseLU<Eigen::Dynamic, 12>;
 template class DenseLU<Eigen::Dynamic, 24>;
 template class DenseLU<Eigen::Dynamic, 78>;
+// The float controllers' (6 states, the flight library in single precision, docs/embedded.md).
+template class DenseLU<6, 6, float>;
+template class DenseLU<12, 12, float>;
+template class DenseLU<21, 21, float>;
 
 }  // namespace vpflip::detail

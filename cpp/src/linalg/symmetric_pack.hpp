@@ -57,7 +57,7 @@ static_assert(kPackedEntries<6>.row[6] == 1 && kPackedEntries<6>.col[6] == 1 &&
 // (Nested loops rather than the entry table: with N fixed they unroll to constant offsets, where
 // table lookups cost the CARE's Newton steps 6 % more instructions, callgrind.)
 template <int N, typename Derived>
-inline void pack_upper(const Eigen::MatrixBase<Derived>& S, double* y) noexcept {
+inline void pack_upper(const Eigen::MatrixBase<Derived>& S, typename Derived::Scalar* y) noexcept {
   const int n = N == Eigen::Dynamic ? static_cast<int>(S.rows()) : N;
   int k = 0;
   for (int i = 0; i < n; ++i)
@@ -66,7 +66,8 @@ inline void pack_upper(const Eigen::MatrixBase<Derived>& S, double* y) noexcept 
 
 /// The symmetric S with upper triangle y: S(row[k], col[k]) = S(col[k], row[k]) = y[k].
 template <int N, typename Derived>
-inline void unpack_symmetric(const double* y, Eigen::MatrixBase<Derived>& S) noexcept {
+inline void unpack_symmetric(const typename Derived::Scalar* y,
+                             Eigen::MatrixBase<Derived>& S) noexcept {
   const int n = N == Eigen::Dynamic ? static_cast<int>(S.rows()) : N;
   int k = 0;
   for (int i = 0; i < n; ++i)

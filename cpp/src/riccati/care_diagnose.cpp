@@ -12,12 +12,12 @@ namespace {
 // Tolerances of the failure diagnosis only (it runs after every method failed, so loose values
 // can at worst mislabel the reason of a failure, never turn a failure into a success).
 // Defective eigenvalues on the imaginary axis are computed with errors ~ sqrt(eps) * ||H||.
-constexpr double kAxisTolerance = 1e-6;
-constexpr double kUncontrollableTolerance = 1e-7;
+// The values per scalar are Thresholds<S>::kAxisTolerance and kUncontrollableTolerance
+// (care_internal.hpp).
 
 // H = [[A, -G], [-Q, -A^T]] of the problem in w (G = B R^-1 B^T = W^T W).
-template <int N, int M>
-void build_hamiltonian(Workspace<N, M>& w) noexcept {
+template <int N, int M, class S>
+void build_hamiltonian(Workspace<N, M, S>& w) noexcept {
   const int n = w.n();
   w.G.noalias() = w.W.transpose() * w.W;  // G = B R^-1 B^T
   w.H.resize(2 * n, 2 * n);
@@ -29,9 +29,9 @@ void build_hamiltonian(Workspace<N, M>& w) noexcept {
 
 }  // namespace
 
-template <int N, int M>
-CareStatus diagnose(Workspace<N, M>& w, CareStatus numerical_failure) noexcept {
-  using MatA = typename Workspace<N, M>::MatA;
+template <int N, int M, class S>
+CareStatus diagnose(Workspace<N, M, S>& w, CareStatus numerical_failure) noexcept {
+  using MatA = typename Workspace<N, M, S>::MatA;
   const int n = w.n();
   // Stabilizability (PBH): sigma_min([A - lambda I, B]) > 0 for every eigenvalue with Re >= 0.
   // sigma_min > delta  <=>  P = T T^* - delta^2 I > 0 with T = [A - lambda I, B]; for
@@ -42,18 +42,18 @@ CareStatus diagnose(Workspace<N, M>& w, CareStatus numerical_failure) noexcept {
     if (w.schur_n.info() == Eigen::Success) {
       const MatA& T = w.schur_n.matrixT();
       // Eigenvalues (re, im >= 0) from the 1x1 and 2x2 diagonal blocks.
-      typename Workspace<N, M>::VecN lam_re(n), lam_im(n);
+      typename Workspace<N, M, S>::VecN lam_re(n), lam_im(n);
       int count = 0;
       for (int i = 0; i < n;) {
-        if (i + 1 < n && T(i + 1, i) != 0.0) {
-          const double p = 0.5 * (T(i, i) + T(i + 1, i + 1));
-          const double h = 0.5 * (T(i, i) - T(i + 1, i + 1));
-          const double disc = h * h + T(i, i + 1) * T(i + 1, i);
-          if (disc >= 0.0) {
+        if (i + 1 < n && T(i + 1, i) != 0) {
+          const S p = S(0.5) * (T(i, i) + T(i + 1, i + 1));
+          const S h = S(0.5) * (T(i, i) - T(i + 1, i + 1));
+          const S disc = h * h + T(i, i + 1) * T(i + 1, i);
+          if (disc >= S(0)) {
             lam_re(count) = p + std::sqrt(disc);
-            lam_im(count++) = 0.0;
+            lam_im(count++) = S(0);
             lam_re(count) = p - std::sqrt(disc);
-            lam_im(count++) = 0.0;
+            lam_im(count++) = S(0);
           } else {
             lam_re(count) = p;
             lam_im(count++) = std::sqrt(-disc);
@@ -61,15 +61,15 @@ CareStatus diagnose(Workspace<N, M>& w, CareStatus numerical_failure) noexcept {
           i += 2;
         } else {
           lam_re(count) = T(i, i);
-          lam_im(count++) = 0.0;
+          lam_im(count++) = S(0);
           i += 1;
         }
       }
-      const double nA = w.A.norm();
-      const double delta = kUncontrollableTolerance * (nA + w.B.norm());
+      const S nA = w.A.norm();
+      const S delta = Thresholds<S>::kUncontrollableTolerance * (nA + w.B.norm());
       for (int k = 0; k < count; ++k) {
-        const double re = lam_re(k), im = lam_im(k);
-        if (re < -std::sqrt(kEps) * std::max(nA, 1.0)) continue;  // stable modes may be lost
+        const S re = lam_re(k), im = lam_im(k);
+        if (re < -std::sqrt(kEps<S>) * std::max(nA, S(1))) continue;  // stable modes may be lost
         MatA Ar = w.A;
         Ar.diagonal().array() -= re;
         MatA Pr = Ar * Ar.transpose();
@@ -92,9 +92,9 @@ CareStatus diagnose(Workspace<N, M>& w, CareStatus numerical_failure) noexcept {
     build_hamiltonian(w);
     w.schur_2n.compute(w.H, false);
     if (w.schur_2n.info() == Eigen::Success) {
-      typename Workspace<N, M>::VecH re(2 * n);
+      typename Workspace<N, M, S>::VecH re(2 * n);
       schur_real_parts(w.schur_2n.matrixT(), re);
-      if ((re.cwiseAbs().array() <= kAxisTolerance * w.H.norm()).any()) {
+      if ((re.cwiseAbs().array() <= Thresholds<S>::kAxisTolerance * w.H.norm()).any()) {
         return CareStatus::kImaginaryAxisEigenvalues;
       }
     }
@@ -102,8 +102,8 @@ CareStatus diagnose(Workspace<N, M>& w, CareStatus numerical_failure) noexcept {
   return numerical_failure;
 }
 
-#define VPFLIP_CARE_DIAGNOSE_INSTANTIATE(N, M) \
-  template CareStatus diagnose<N, M>(Workspace<N, M>&, CareStatus) noexcept;
+#define VPFLIP_CARE_DIAGNOSE_INSTANTIATE(N, M, S) \
+  template CareStatus diagnose<N, M, S>(Workspace<N, M, S>&, CareStatus) noexcept;
 VPFLIP_CARE_SIZES(VPFLIP_CARE_DIAGNOSE_INSTANTIATE)
 #undef VPFLIP_CARE_DIAGNOSE_INSTANTIATE
 

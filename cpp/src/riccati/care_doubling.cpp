@@ -8,14 +8,13 @@ namespace vpflip::care_impl {
 
 namespace {
 
-// Doubling: E_k -> 0 quadratically; once ||E_k||_1 is below this the next correction of H_k is
-// below 1e-16 relative.
-constexpr double kDoublingTolerance = 1e-8;
+// Doubling: E_k -> 0 quadratically; once ||E_k||_1 is below Thresholds<S>::kDoublingTolerance
+// (about sqrt(eps), care_internal.hpp) the next correction of H_k is at the rounding level.
 
 }  // namespace
 
-template <int N, int M>
-CareStatus run_doubling(Workspace<N, M>& w, const CareOptions& o, int& iterations) noexcept {
+template <int N, int M, class S>
+CareStatus run_doubling(Workspace<N, M, S>& w, const CareOptions& o, int& iterations) noexcept {
   // SDA for CARE (Chu, Fan & Lin 2005) with the Cayley parameter gamma:
   //   A_g = A - g I, W_g = A_g^T + Q A_g^-1 G,
   //   E_0 = I + 2g W_g^-T, G_0 = 2g A_g^-1 G W_g^-1, H_0 = 2g W_g^-1 Q A_g^-1,
@@ -27,20 +26,20 @@ CareStatus run_doubling(Workspace<N, M>& w, const CareOptions& o, int& iteration
   // balances the Cayley factors of the fastest and slowest closed-loop modes.
   build_jh(w);  // J H: same determinant as H
   const bool det_ok = w.lu_2n.compute(w.Z);
-  const double logdet = det_ok ? w.lu_2n.log_abs_det() : 0.0;
-  double gamma = det_ok ? std::exp(logdet / (2 * n)) : 1.0;
-  if (!(gamma > 0.0) || !std::isfinite(gamma)) gamma = 1.0;
-  using MatA = typename Workspace<N, M>::MatA;
+  const S logdet = det_ok ? w.lu_2n.log_abs_det() : S(0);
+  S gamma = det_ok ? std::exp(logdet / S(2 * n)) : S(1);
+  if (!(gamma > S(0)) || !std::isfinite(gamma)) gamma = S(1);
+  using MatA = typename Workspace<N, M, S>::MatA;
   const MatA I = MatA::Identity(n, n);
   // A_g must be well conditioned: move gamma off the eigenvalues of A.
   bool conditioned = false;
   for (int attempt = 0; attempt < 6; ++attempt) {
     w.T1 = w.A - gamma * I;
-    if (w.lu_n.compute(w.T1) && w.lu_n.pivot_ratio() > 1e-8) {
+    if (w.lu_n.compute(w.T1) && w.lu_n.pivot_ratio() > Thresholds<S>::kPivotRatio) {
       conditioned = true;
       break;
     }
-    gamma *= 1.75;
+    gamma *= S(1.75);
   }
   if (!conditioned) return CareStatus::kSingularIteration;
   w.T2 = w.G;
@@ -52,7 +51,7 @@ CareStatus run_doubling(Workspace<N, M>& w, const CareOptions& o, int& iteration
   if (!w.lu_n.compute(w.T3)) return CareStatus::kSingularIteration;
   w.E = I;
   w.lu_n.solve_transposed_in_place(w.E);   // W_g^-T
-  w.E = (2.0 * gamma) * w.E + I;
+  w.E = (S(2) * gamma) * w.E + I;
   w.Gk = w.T2.transpose();
   w.lu_n.solve_transposed_in_place(w.Gk);  // W_g^-T (A_g^-1 G)^T = (A_g^-1 G W_g^-1)^T
   w.T1 = w.Hk.transpose();
@@ -60,8 +59,8 @@ CareStatus run_doubling(Workspace<N, M>& w, const CareOptions& o, int& iteration
   w.Hk = w.T1;
   symmetrize(w.Gk);
   symmetrize(w.Hk);
-  w.Gk *= 2.0 * gamma;
-  w.Hk *= 2.0 * gamma;
+  w.Gk *= S(2) * gamma;
+  w.Hk *= S(2) * gamma;
   bool converged = false;
   while (iterations < o.max_doubling_iterations) {
     ++iterations;
@@ -80,9 +79,9 @@ CareStatus run_doubling(Workspace<N, M>& w, const CareOptions& o, int& iteration
     w.E = w.T3;
     symmetrize(w.Gk);
     symmetrize(w.Hk);
-    const double ne = norm1(w.E);
+    const S ne = norm1(w.E);
     if (!std::isfinite(ne) || !w.Hk.allFinite()) return CareStatus::kSingularIteration;
-    if (ne <= kDoublingTolerance) {
+    if (ne <= Thresholds<S>::kDoublingTolerance) {
       converged = true;
       break;
     }
@@ -93,8 +92,8 @@ CareStatus run_doubling(Workspace<N, M>& w, const CareOptions& o, int& iteration
   return CareStatus::kOk;
 }
 
-#define VPFLIP_CARE_DOUBLING_INSTANTIATE(N, M) \
-  template CareStatus run_doubling<N, M>(Workspace<N, M>&, const CareOptions&, int&) noexcept;
+#define VPFLIP_CARE_DOUBLING_INSTANTIATE(N, M, S) \
+  template CareStatus run_doubling<N, M, S>(Workspace<N, M, S>&, const CareOptions&, int&) noexcept;
 VPFLIP_CARE_SIZES(VPFLIP_CARE_DOUBLING_INSTANTIATE)
 #undef VPFLIP_CARE_DOUBLING_INSTANTIATE
 

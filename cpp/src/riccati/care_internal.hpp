@@ -37,25 +37,61 @@
 
 namespace vpflip::care_impl {
 
-template <int N, int M>
-using Workspace = detail::CareWorkspace<N, M>;
+template <int N, int M, class S>
+using Workspace = detail::CareWorkspace<N, M, S>;
 
-// Every instantiated size (N, M): X(N, M) for each. Adding a size is one entry here.
-#define VPFLIP_CARE_SIZES(X) X(6, 3) X(Eigen::Dynamic, Eigen::Dynamic)
+// Every instantiated size and scalar (N, M, S): X(N, M, S) for each. Adding one is one entry
+// here (and its DenseLU sizes in linalg/dense_lu.cpp, its Lyapunov operator in
+// lyapunov_kron.cpp).
+#if defined(VPFLIP_FLIGHT_SIZES_ONLY)
+// The flight computer's build (docs/embedded.md): the controllers' size only. The dynamic size
+// is for offline use; some of Eigen's kernels it instantiates (QR, Schur) reference the heap.
+#define VPFLIP_CARE_SIZES(X) X(6, 3, double) X(6, 3, float)
+#else
+#define VPFLIP_CARE_SIZES(X) X(6, 3, double) X(Eigen::Dynamic, Eigen::Dynamic, double) X(6, 3, float)
+#endif
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
-constexpr double kInf = std::numeric_limits<double>::infinity();
+template <class S>
+constexpr S kEps = std::numeric_limits<S>::epsilon();
+template <class S>
+constexpr S kInf = std::numeric_limits<S>::infinity();
+
+// The iterations' own thresholds, per scalar (the options' tolerances are in CareOptions). The
+// double values are the measured ones the files explain; the float ones keep the same relation
+// to float's eps (1.2e-7): convergence tests at ~100 eps, tests meant at sqrt(eps) at sqrt(eps),
+// the diagnosis's loose tolerances a few decades above the float rounding of its eigenvalues.
+template <class S>
+struct Thresholds;
+template <>
+struct Thresholds<double> {
+  static constexpr double kSignTolerance = 1e-12;   // sign: converged (relative change)
+  static constexpr double kSignFloor = 1e-6;        // sign: below this, stagnation is the floor
+  static constexpr double kDoublingTolerance = 1e-8;  // SDA: ||E_k||_1 ~ sqrt(eps)
+  static constexpr double kPivotRatio = 1e-8;       // SDA: A - gamma I well conditioned
+  static constexpr double kAxisTolerance = 1e-6;    // diagnosis: |Re lambda(H)| / ||H||
+  static constexpr double kUncontrollableTolerance = 1e-7;  // diagnosis: PBH sigma_min
+};
+template <>
+struct Thresholds<float> {
+  static constexpr float kSignTolerance = 1e-5f;     // ~84 eps
+  static constexpr float kSignFloor = 1e-3f;
+  static constexpr float kDoublingTolerance = 3e-4f;  // sqrt(eps) = 3.5e-4
+  static constexpr float kPivotRatio = 3e-4f;
+  static constexpr float kAxisTolerance = 1e-2f;
+  static constexpr float kUncontrollableTolerance = 1e-3f;
+};
 
 // Real parts of the eigenvalues of a matrix from its real Schur form T (quasi-triangular).
 template <typename DerivedT, typename DerivedRe>
 void schur_real_parts(const Eigen::MatrixBase<DerivedT>& T, Eigen::MatrixBase<DerivedRe>& re) {
   const int K = static_cast<int>(T.rows());
   for (int i = 0; i < K;) {
-    if (i + 1 < K && T(i + 1, i) != 0.0) {
-      const double p = 0.5 * (T(i, i) + T(i + 1, i + 1));
-      const double h = 0.5 * (T(i, i) - T(i + 1, i + 1));
-      const double disc = h * h + T(i, i + 1) * T(i + 1, i);
-      const double r = disc > 0.0 ? std::sqrt(disc) : 0.0;
+    if (i + 1 < K && T(i + 1, i) != 0) {
+      using S = typename DerivedT::Scalar;
+      const S p = S(0.5) * (T(i, i) + T(i + 1, i + 1));
+      const S h = S(0.5) * (T(i, i) - T(i + 1, i + 1));
+      const S disc = h * h + T(i, i + 1) * T(i + 1, i);
+      const S r = disc > S(0) ? std::sqrt(disc) : S(0);
       re(i) = p + r;
       re(i + 1) = p - r;
       i += 2;
@@ -72,7 +108,7 @@ void symmetrize(Eigen::MatrixBase<Derived>& S) {
   const int K = static_cast<int>(S.rows());
   for (int j = 0; j < K; ++j) {
     for (int i = 0; i < j; ++i) {
-      const double v = 0.5 * (S(i, j) + S(j, i));
+      const typename Derived::Scalar v = typename Derived::Scalar(0.5) * (S(i, j) + S(j, i));
       S(i, j) = v;
       S(j, i) = v;
     }
@@ -80,15 +116,15 @@ void symmetrize(Eigen::MatrixBase<Derived>& S) {
 }
 
 template <typename Derived>
-double norm1(const Eigen::MatrixBase<Derived>& m) {
+typename Derived::Scalar norm1(const Eigen::MatrixBase<Derived>& m) {
   return m.cwiseAbs().colwise().sum().maxCoeff();
 }
 
 // w.G = B R^-1 B^T = W^T W and w.Z = J H = [[-Q, -A^T], [-A, G]] (J = [[0, I], [-I, 0]]): the
 // symmetric form of the Hamiltonian, with the same determinant as H. The start of the sign and
 // doubling iterations.
-template <int N, int M>
-void build_jh(Workspace<N, M>& w) noexcept {
+template <int N, int M, class S>
+void build_jh(Workspace<N, M, S>& w) noexcept {
   const int n = w.n();
   w.G.noalias() = w.W.transpose() * w.W;
   w.Z.resize(2 * n, 2 * n);
@@ -102,45 +138,45 @@ void build_jh(Workspace<N, M>& w) noexcept {
 
 /// Checks A, B (finite) and Q, R (linalg/definiteness.hpp) and copies them into w; the weights
 /// are validated only when they change. Fills rep.quantity/row/col/value on failure.
-template <int N, int M>
-CareStatus validate_inputs(Workspace<N, M>& w, const CareOptions& o, CareReport& rep,
-                           const typename Workspace<N, M>::MatA& A,
-                           const typename Workspace<N, M>::MatB& B,
-                           const typename Workspace<N, M>::MatA& Q,
-                           const typename Workspace<N, M>::MatR& R) noexcept;
+template <int N, int M, class S>
+CareStatus validate_inputs(Workspace<N, M, S>& w, const CareOptions& o, CareReport& rep,
+                           const typename Workspace<N, M, S>::MatA& A,
+                           const typename Workspace<N, M, S>::MatB& B,
+                           const typename Workspace<N, M, S>::MatA& Q,
+                           const typename Workspace<N, M, S>::MatR& R) noexcept;
 /// Residual pieces for w.Xc: AtX, V, XGX, Kc, Res, residual, denominator.
-template <int N, int M>
-void evaluate(Workspace<N, M>& w) noexcept;
+template <int N, int M, class S>
+void evaluate(Workspace<N, M, S>& w) noexcept;
 /// Lyapunov certificate that X > 0 and max Re eig(Ac) < -margin (negLyap = -(Ac^T X + X Ac)).
-template <int N, int M>
-bool stability_certified(const Workspace<N, M>& w, const CareOptions& o,
-                         const typename Workspace<N, M>::MatA& Ac,
-                         const typename Workspace<N, M>::MatA& X,
-                         const typename Workspace<N, M>::MatA& negLyap) noexcept;
+template <int N, int M, class S>
+bool stability_certified(const Workspace<N, M, S>& w, const CareOptions& o,
+                         const typename Workspace<N, M, S>::MatA& Ac,
+                         const typename Workspace<N, M, S>::MatA& X,
+                         const typename Workspace<N, M, S>::MatA& negLyap) noexcept;
 /// max Re eig(Ac) < -stability_margin * ||Ac||_F from the eigenvalues.
-template <int N, int M>
-bool eigenvalues_stable(Workspace<N, M>& w, const CareOptions& o,
-                        const typename Workspace<N, M>::MatA& Ac) noexcept;
+template <int N, int M, class S>
+bool eigenvalues_stable(Workspace<N, M, S>& w, const CareOptions& o,
+                        const typename Workspace<N, M, S>::MatA& Ac) noexcept;
 /// Accept or reject the evaluated w.Xc (PSD, stabilizing, residual).
-template <int N, int M>
-CareStatus check_candidate(Workspace<N, M>& w, const CareOptions& o) noexcept;
+template <int N, int M, class S>
+CareStatus check_candidate(Workspace<N, M, S>& w, const CareOptions& o) noexcept;
 /// One pass of a method, its Newton polishing and the candidate check; fills rep's counters.
-template <int N, int M>
-CareStatus run_method(Workspace<N, M>& w, const CareOptions& o, CareReport& rep,
+template <int N, int M, class S>
+CareStatus run_method(Workspace<N, M, S>& w, const CareOptions& o, CareReport& rep,
                       CareMethod method) noexcept;
 
 // --- one pass of each method; each leaves its candidate in w.Xc and returns a status ---
 
 /// Newton-Kleinman from the previous solution (warm) or from w.Xc (polishing a cold result).
-template <int N, int M>
-CareStatus run_newton(Workspace<N, M>& w, const CareOptions& o, CareReport& rep, bool warm,
+template <int N, int M, class S>
+CareStatus run_newton(Workspace<N, M, S>& w, const CareOptions& o, CareReport& rep, bool warm,
                       int& steps) noexcept;
-template <int N, int M>
-CareStatus run_sign(Workspace<N, M>& w, const CareOptions& o, int& iterations) noexcept;
-template <int N, int M>
-CareStatus run_doubling(Workspace<N, M>& w, const CareOptions& o, int& iterations) noexcept;
+template <int N, int M, class S>
+CareStatus run_sign(Workspace<N, M, S>& w, const CareOptions& o, int& iterations) noexcept;
+template <int N, int M, class S>
+CareStatus run_doubling(Workspace<N, M, S>& w, const CareOptions& o, int& iterations) noexcept;
 /// Classifies a failure: stabilizability (PBH) and imaginary-axis Hamiltonian eigenvalues.
-template <int N, int M>
-CareStatus diagnose(Workspace<N, M>& w, CareStatus numerical_failure) noexcept;
+template <int N, int M, class S>
+CareStatus diagnose(Workspace<N, M, S>& w, CareStatus numerical_failure) noexcept;
 
 }  // namespace vpflip::care_impl

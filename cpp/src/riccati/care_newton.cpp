@@ -16,22 +16,22 @@ constexpr double kChordStale = 0.02;
 constexpr double kExtrapolationGood = 1e-4;
 
 // w.Xc from w.X, w.X_prev, w.X_prev2.
-template <int N, int M>
-void extrapolate(Workspace<N, M>& w) noexcept {
+template <int N, int M, class S>
+void extrapolate(Workspace<N, M, S>& w) noexcept {
   // Polynomial extrapolation in time of the last solutions (equally spaced control steps):
   // quadratic 3 X_k-1 - 3 X_k-2 + X_k-3 when three are consecutive, else linear. Along a smooth
   // trajectory the warm-start residual drops from O(h) to O(h^3) (1e-3 -> 1e-7 on a 1 kHz flip).
   if (w.consecutive_ok >= 3) {
-    w.Xc = 3.0 * (w.X - w.X_prev) + w.X_prev2;
+    w.Xc = S(3) * (w.X - w.X_prev) + w.X_prev2;
   } else {
-    w.Xc = 2.0 * w.X - w.X_prev;
+    w.Xc = S(2) * w.X - w.X_prev;
   }
 }
 
 }  // namespace
 
-template <int N, int M>
-CareStatus run_newton(Workspace<N, M>& w, const CareOptions& o, CareReport& rep, bool warm,
+template <int N, int M, class S>
+CareStatus run_newton(Workspace<N, M, S>& w, const CareOptions& o, CareReport& rep, bool warm,
                       int& steps) noexcept {
   steps = 0;
   if (warm) {
@@ -41,8 +41,8 @@ CareStatus run_newton(Workspace<N, M>& w, const CareOptions& o, CareReport& rep,
     if (o.extrapolate_warm_start && w.consecutive_ok >= 2) {
       extrapolate(w);
       evaluate(w);
-      if (!(w.residual <= kExtrapolationGood)) {
-        const double r_extrapolated = w.residual;
+      if (!(w.residual <= S(kExtrapolationGood))) {
+        const S r_extrapolated = w.residual;
         w.Xc = w.X;
         evaluate(w);
         if (r_extrapolated < w.residual) {
@@ -62,7 +62,7 @@ CareStatus run_newton(Workspace<N, M>& w, const CareOptions& o, CareReport& rep,
   w.Ac.noalias() -= w.B * w.Kc;
   if (warm) {
     // Kleinman's iteration needs a stabilizing start: A - B K(X_0) Hurwitz.
-    w.T1 = 2.0 * w.XGX - w.AtX - w.AtX.transpose();  // -(Ac^T X + X Ac)
+    w.T1 = S(2) * w.XGX - w.AtX - w.AtX.transpose();  // -(Ac^T X + X Ac)
     if (!stability_certified(w, o, w.Ac, w.Xc, w.T1) && !eigenvalues_stable(w, o, w.Ac)) {
       return CareStatus::kWarmStartNotStabilizing;
     }
@@ -75,15 +75,16 @@ CareStatus run_newton(Workspace<N, M>& w, const CareOptions& o, CareReport& rep,
   // kChordStale marks the factorization for renewal at the start of the next solve.
   // Cold results are polished further than warm ones: cold solves are rare, and the tighter
   // target removes the last 1e-9 of relative error in X on ill-conditioned problems.
-  const double target = warm ? o.refine_tolerance : o.polish_tolerance;
+  const S target = S(warm ? o.refine_tolerance : o.polish_tolerance);
+  const S accept = S(o.residual_tolerance);
   const bool reuse = o.reuse_factorization;
   bool have_factor = warm && reuse && w.factor_valid && !w.factor_stale;
   bool last_was_chord = false;
-  double previous = kInf;
+  S previous = kInf<S>;
   for (;;) {
-    if (last_was_chord && w.residual > kChordStale * previous) w.factor_stale = true;
+    if (last_was_chord && w.residual > S(kChordStale) * previous) w.factor_stale = true;
     if (w.residual <= target) return CareStatus::kOk;
-    if (last_was_chord && w.residual > kChordReduction * previous) {
+    if (last_was_chord && w.residual > S(kChordReduction) * previous) {
       if (w.residual > previous) {  // the stale operator made it worse: undo the step
         w.Xc -= w.D;
         evaluate(w);
@@ -91,18 +92,16 @@ CareStatus run_newton(Workspace<N, M>& w, const CareOptions& o, CareReport& rep,
         w.Ac.noalias() -= w.B * w.Kc;
       }
       have_factor = false;
-    } else if (steps > 0 && w.residual > 0.5 * previous) {
+    } else if (steps > 0 && w.residual > S(0.5) * previous) {
       // A Newton step that does not halve the residual: Newton converges quadratically only
       // once r < 1/C (C grows with the conditioning), but it must not stall. Stagnation means
       // the rounding floor (accept when small enough) or no convergence.
-      return w.residual <= o.residual_tolerance ? CareStatus::kOk
-                                                      : CareStatus::kNoConvergence;
+      return w.residual <= accept ? CareStatus::kOk : CareStatus::kNoConvergence;
     }
     // The step limit bounds the time per control step and catches the linear convergence of
     // critical problems (imaginary-axis Hamiltonian eigenvalues).
     if (steps >= o.max_newton_steps) {
-      return w.residual <= o.residual_tolerance ? CareStatus::kOk
-                                                      : CareStatus::kNoConvergence;
+      return w.residual <= accept ? CareStatus::kOk : CareStatus::kNoConvergence;
     }
     last_was_chord = have_factor;
     if (!have_factor) {
@@ -124,9 +123,9 @@ CareStatus run_newton(Workspace<N, M>& w, const CareOptions& o, CareReport& rep,
   }
 }
 
-#define VPFLIP_CARE_NEWTON_INSTANTIATE(N, M)                                                  \
-  template CareStatus run_newton<N, M>(Workspace<N, M>&, const CareOptions&, CareReport&, bool, \
-                                       int&) noexcept;
+#define VPFLIP_CARE_NEWTON_INSTANTIATE(N, M, S)                                                  \
+  template CareStatus run_newton<N, M, S>(Workspace<N, M, S>&, const CareOptions&, CareReport&, \
+                                          bool, int&) noexcept;
 VPFLIP_CARE_SIZES(VPFLIP_CARE_NEWTON_INSTANTIATE)
 #undef VPFLIP_CARE_NEWTON_INSTANTIATE
 

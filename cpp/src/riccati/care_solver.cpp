@@ -7,7 +7,6 @@
 #include <vpflip/linalg/definiteness.hpp>
 
 #include <algorithm>
-#include <string>
 
 namespace vpflip {
 
@@ -19,24 +18,26 @@ namespace {
 // factorizations run side by side (fixed size, nothing stored), so the square-root and division
 // latencies of one overlap those of the other.
 template <typename Mat>
-bool both_positive_definite(const Mat& S1, double shift1, const Mat& S2, double shift2) {
+bool both_positive_definite(const Mat& S1, typename Mat::Scalar shift1, const Mat& S2,
+                            typename Mat::Scalar shift2) {
+  using T = typename Mat::Scalar;
   constexpr int kMax = Mat::MaxRowsAtCompileTime;
   const int K = static_cast<int>(S1.rows());
-  double L1[kMax][kMax], L2[kMax][kMax];
+  T L1[kMax][kMax], L2[kMax][kMax];
   for (int j = 0; j < K; ++j) {
-    double d1 = S1(j, j) - shift1;
-    double d2 = S2(j, j) - shift2;
+    T d1 = S1(j, j) - shift1;
+    T d2 = S2(j, j) - shift2;
     for (int k = 0; k < j; ++k) {
       d1 -= L1[j][k] * L1[j][k];
       d2 -= L2[j][k] * L2[j][k];
     }
-    if (!(d1 > 0.0) || !(d2 > 0.0)) return false;
-    const double l1 = std::sqrt(d1), l2 = std::sqrt(d2);
-    const double inv1 = 1.0 / l1, inv2 = 1.0 / l2;
+    if (!(d1 > T(0)) || !(d2 > T(0))) return false;
+    const T l1 = std::sqrt(d1), l2 = std::sqrt(d2);
+    const T inv1 = T(1) / l1, inv2 = T(1) / l2;
     L1[j][j] = l1;
     L2[j][j] = l2;
     for (int i = j + 1; i < K; ++i) {
-      double v1 = S1(i, j), v2 = S2(i, j);
+      T v1 = S1(i, j), v2 = S2(i, j);
       for (int k = 0; k < j; ++k) {
         v1 -= L1[i][k] * L1[j][k];
         v2 -= L2[i][k] * L2[j][k];
@@ -73,12 +74,12 @@ void report_weight(CareReport& rep, const char* quantity, const DefinitenessChec
 
 }  // namespace
 
-template <int N, int M>
-CareStatus validate_inputs(Workspace<N, M>& w, const CareOptions& o, CareReport& rep,
-                           const typename Workspace<N, M>::MatA& A,
-                           const typename Workspace<N, M>::MatB& B,
-                           const typename Workspace<N, M>::MatA& Q,
-                           const typename Workspace<N, M>::MatR& R) noexcept {
+template <int N, int M, class S>
+CareStatus validate_inputs(Workspace<N, M, S>& w, const CareOptions& o, CareReport& rep,
+                           const typename Workspace<N, M, S>::MatA& A,
+                           const typename Workspace<N, M, S>::MatB& B,
+                           const typename Workspace<N, M, S>::MatA& Q,
+                           const typename Workspace<N, M, S>::MatR& R) noexcept {
   int row = -1, col = -1;
   double value = 0.0;
   const char* quantity = nullptr;
@@ -131,14 +132,14 @@ CareStatus validate_inputs(Workspace<N, M>& w, const CareOptions& o, CareReport&
   if (!(w.weights_valid && Q == w.Q_seen && R == w.R_seen)) {
     w.weights_valid = false;
     const DefinitenessCheck r_check =
-        check_symmetric_definite<M, Workspace<N, M>::kMaxM>(R, o.symmetry_tolerance,
+        check_symmetric_definite<M, Workspace<N, M, S>::kMaxM, S>(R, o.symmetry_tolerance,
                                                            o.psd_tolerance);
     if (!r_check.satisfies(Definiteness::kPositiveDefinite)) {
       report_weight(rep, "R", r_check);
       return CareStatus::kRNotPositiveDefinite;
     }
     const DefinitenessCheck q_check =
-        check_symmetric_definite<N, Workspace<N, M>::kMaxN>(Q, o.symmetry_tolerance,
+        check_symmetric_definite<N, Workspace<N, M, S>::kMaxN, S>(Q, o.symmetry_tolerance,
                                                            o.psd_tolerance);
     if (!q_check.symmetric) {
       report_weight(rep, "Q", q_check);
@@ -146,8 +147,8 @@ CareStatus validate_inputs(Workspace<N, M>& w, const CareOptions& o, CareReport&
     }
     w.q_semidefinite = q_check.positive_semidefinite;
     // Asymmetry within symmetry_tolerance is symmetrized away.
-    w.R = 0.5 * (R + R.transpose());
-    w.Q = 0.5 * (Q + Q.transpose());
+    w.R = S(0.5) * (R + R.transpose());
+    w.Q = S(0.5) * (Q + Q.transpose());
     w.Rchol.compute(w.R);
     if (w.Rchol.info() != Eigen::Success) {  // not expected once the eigenvalues passed
       rep.quantity = "R";
@@ -167,67 +168,67 @@ CareStatus validate_inputs(Workspace<N, M>& w, const CareOptions& o, CareReport&
   return CareStatus::kOk;
 }
 
-template <int N, int M>
-void evaluate(Workspace<N, M>& w) noexcept {
+template <int N, int M, class S>
+void evaluate(Workspace<N, M, S>& w) noexcept {
   w.AtX.noalias() = w.A.transpose() * w.Xc;
   w.V.noalias() = w.W * w.Xc;
   w.XGX.noalias() = w.V.transpose() * w.V;
   w.Res = w.AtX + w.AtX.transpose() - w.XGX + w.Q;  // eq. 26/27 residual
   w.Kc.noalias() = w.Linv.transpose() * w.V;  // K = L^-T V = R^-1 B^T X
-  w.denominator = 2.0 * w.AtX.norm() + w.XGX.norm() + w.Q.norm();
-  const double num = w.Res.norm();
-  w.residual = w.denominator > 0.0 ? num / w.denominator : (num == 0.0 ? 0.0 : kInf);
-  if (!std::isfinite(w.residual)) w.residual = kInf;
+  w.denominator = S(2) * w.AtX.norm() + w.XGX.norm() + w.Q.norm();
+  const S num = w.Res.norm();
+  w.residual = w.denominator > S(0) ? num / w.denominator : (num == S(0) ? S(0) : kInf<S>);
+  if (!std::isfinite(w.residual)) w.residual = kInf<S>;
 }
 
 namespace {
 
 // PSD test of a computed X (not of the weights, which linalg/definiteness.hpp checks): the
 // smallest pivot of a pivoted LDL^T factorization >= -tolerance * max |S(i,i)|.
-template <int N, int M>
-bool positive_semidefinite(Workspace<N, M>& w, const typename Workspace<N, M>::MatA& S,
+template <int N, int M, class S>
+bool positive_semidefinite(Workspace<N, M, S>& w, const typename Workspace<N, M, S>::MatA& X,
                            double tolerance) noexcept {
-  w.ldlt.compute(S);
+  w.ldlt.compute(X);
   if (w.ldlt.info() != Eigen::Success) return false;
-  const double scale = S.diagonal().cwiseAbs().maxCoeff();
-  return w.ldlt.vectorD().minCoeff() >= -tolerance * scale;
+  const S scale = X.diagonal().cwiseAbs().maxCoeff();
+  return w.ldlt.vectorD().minCoeff() >= -S(tolerance) * scale;
 }
 
 }  // namespace
 
-template <int N, int M>
-bool stability_certified(const Workspace<N, M>& w, const CareOptions& o,
-                         const typename Workspace<N, M>::MatA& Ac,
-                         const typename Workspace<N, M>::MatA& X,
-                         const typename Workspace<N, M>::MatA& negLyap) noexcept {
+template <int N, int M, class S>
+bool stability_certified(const Workspace<N, M, S>& w, const CareOptions& o,
+                         const typename Workspace<N, M, S>::MatA& Ac,
+                         const typename Workspace<N, M, S>::MatA& X,
+                         const typename Workspace<N, M, S>::MatA& negLyap) noexcept {
   // Lyapunov: X > 0 and -(Ac^T X + X Ac) >= tau I give, for every eigenpair (lambda, v),
   // 2 Re(lambda) v^* X v <= -tau |v|^2, so max Re(lambda) <= -tau / (2 ||X||_2), which is
   // <= -stability_margin ||Ac||_F for the tau below; the 64 eps terms cover rounding in negLyap
   // and in the Cholesky factorizations. The certificate proves X > 0 as well.
-  const double nX = X.norm();
-  if (!(nX > 0.0)) return false;
-  const double tau = 2.0 * o.stability_margin * Ac.norm() * nX +
-                     64.0 * kEps * std::max(w.denominator, negLyap.norm());
-  return both_positive_definite(negLyap, tau, X, 64.0 * kEps * nX);
+  const S nX = X.norm();
+  if (!(nX > S(0))) return false;
+  const S tau = S(2) * S(o.stability_margin) * Ac.norm() * nX +
+                S(64) * kEps<S> * std::max(w.denominator, negLyap.norm());
+  return both_positive_definite(negLyap, tau, X, S(64) * kEps<S> * nX);
 }
 
-template <int N, int M>
-bool eigenvalues_stable(Workspace<N, M>& w, const CareOptions& o,
-                        const typename Workspace<N, M>::MatA& Ac) noexcept {
+template <int N, int M, class S>
+bool eigenvalues_stable(Workspace<N, M, S>& w, const CareOptions& o,
+                        const typename Workspace<N, M, S>::MatA& Ac) noexcept {
   w.schur_n.compute(Ac, false);
   if (w.schur_n.info() != Eigen::Success) return false;
-  typename Workspace<N, M>::VecN re(w.n());
+  typename Workspace<N, M, S>::VecN re(w.n());
   schur_real_parts(w.schur_n.matrixT(), re);
-  return re.maxCoeff() < -o.stability_margin * Ac.norm();
+  return re.maxCoeff() < -S(o.stability_margin) * Ac.norm();
 }
 
-template <int N, int M>
-CareStatus check_candidate(Workspace<N, M>& w, const CareOptions& o) noexcept {
+template <int N, int M, class S>
+CareStatus check_candidate(Workspace<N, M, S>& w, const CareOptions& o) noexcept {
   if (!w.Xc.allFinite() || !std::isfinite(w.residual)) return CareStatus::kNoConvergence;
-  if (w.residual > o.residual_tolerance) return CareStatus::kResidualTooLarge;
+  if (w.residual > S(o.residual_tolerance)) return CareStatus::kResidualTooLarge;
   w.Ac = w.A;
   w.Ac.noalias() -= w.B * w.Kc;
-  w.T1 = 2.0 * w.XGX - w.AtX - w.AtX.transpose();  // -(Ac^T X + X Ac)
+  w.T1 = S(2) * w.XGX - w.AtX - w.AtX.transpose();  // -(Ac^T X + X Ac)
   if (stability_certified(w, o, w.Ac, w.Xc, w.T1)) return CareStatus::kOk;
   // With Q >= 0 the stabilizing solution is >= 0 (X = int exp(Ac^T t) (Q + K^T R K) exp(Ac t)),
   // so an indefinite X is a numerical failure; with an indefinite Q, X may be indefinite.
@@ -237,8 +238,8 @@ CareStatus check_candidate(Workspace<N, M>& w, const CareOptions& o) noexcept {
   return eigenvalues_stable(w, o, w.Ac) ? CareStatus::kOk : CareStatus::kNotStabilizing;
 }
 
-template <int N, int M>
-CareStatus run_method(Workspace<N, M>& w, const CareOptions& o, CareReport& rep,
+template <int N, int M, class S>
+CareStatus run_method(Workspace<N, M, S>& w, const CareOptions& o, CareReport& rep,
                       CareMethod method) noexcept {
   CareStatus st = CareStatus::kOk;
   int iterations = 0;
@@ -268,20 +269,20 @@ CareStatus run_method(Workspace<N, M>& w, const CareOptions& o, CareReport& rep,
   return st;
 }
 
-#define VPFLIP_CARE_SOLVER_INSTANTIATE(N, M)                                                     \
-  template CareStatus validate_inputs<N, M>(                                                     \
-      Workspace<N, M>&, const CareOptions&, CareReport&, const Workspace<N, M>::MatA&,           \
-      const Workspace<N, M>::MatB&, const Workspace<N, M>::MatA&,                                \
-      const Workspace<N, M>::MatR&) noexcept;                                                    \
-  template void evaluate<N, M>(Workspace<N, M>&) noexcept;                                       \
-  template bool stability_certified<N, M>(const Workspace<N, M>&, const CareOptions&,            \
-                                          const Workspace<N, M>::MatA&,                          \
-                                          const Workspace<N, M>::MatA&,                          \
-                                          const Workspace<N, M>::MatA&) noexcept;                \
-  template bool eigenvalues_stable<N, M>(Workspace<N, M>&, const CareOptions&,                   \
-                                         const Workspace<N, M>::MatA&) noexcept;                 \
-  template CareStatus check_candidate<N, M>(Workspace<N, M>&, const CareOptions&) noexcept;      \
-  template CareStatus run_method<N, M>(Workspace<N, M>&, const CareOptions&, CareReport&,        \
+#define VPFLIP_CARE_SOLVER_INSTANTIATE(N, M, S)                                                     \
+  template CareStatus validate_inputs<N, M, S>(                                                     \
+      Workspace<N, M, S>&, const CareOptions&, CareReport&, const Workspace<N, M, S>::MatA&,           \
+      const Workspace<N, M, S>::MatB&, const Workspace<N, M, S>::MatA&,                                \
+      const Workspace<N, M, S>::MatR&) noexcept;                                                    \
+  template void evaluate<N, M, S>(Workspace<N, M, S>&) noexcept;                                       \
+  template bool stability_certified<N, M, S>(const Workspace<N, M, S>&, const CareOptions&,            \
+                                          const Workspace<N, M, S>::MatA&,                          \
+                                          const Workspace<N, M, S>::MatA&,                          \
+                                          const Workspace<N, M, S>::MatA&) noexcept;                \
+  template bool eigenvalues_stable<N, M, S>(Workspace<N, M, S>&, const CareOptions&,                   \
+                                         const Workspace<N, M, S>::MatA&) noexcept;                 \
+  template CareStatus check_candidate<N, M, S>(Workspace<N, M, S>&, const CareOptions&) noexcept;      \
+  template CareStatus run_method<N, M, S>(Workspace<N, M, S>&, const CareOptions&, CareReport&,        \
                                        CareMethod) noexcept;
 VPFLIP_CARE_SIZES(VPFLIP_CARE_SOLVER_INSTANTIATE)
 #undef VPFLIP_CARE_SOLVER_INSTANTIATE
@@ -291,24 +292,43 @@ VPFLIP_CARE_SIZES(VPFLIP_CARE_SOLVER_INSTANTIATE)
 // --------------------------------------------------------------------------------------------
 // CareSolverT
 
-template <int N, int M>
-CareSolverT<N, M>::CareSolverT(const CareOptions& options)
+template <int N, int M, class S>
+CareSolverT<N, M, S>::CareSolverT(const CareOptions& options)
     : CareSolverT(detail::is_dynamic(N) ? 1 : N, detail::is_dynamic(M) ? 1 : M, options) {}
 
-template <int N, int M>
-CareSolverT<N, M>::CareSolverT(int states, int inputs, const CareOptions& options)
-    : options_(options) {
-  options_.validate();
-  const int max_n = detail::CareWorkspace<N, M>::kMaxN;
-  if (states < 1 || states > max_n || (!detail::is_dynamic(N) && states != N)) {
-    throw InvalidArgument("CareSolver: states must be in [1, " + std::to_string(max_n) +
-                          "]" + (detail::is_dynamic(N) ? "" : " and equal to the fixed size") +
-                          ", got " + std::to_string(states));
+namespace {
+// The dynamic size's requirement as static text.
+static_assert(kCareMaxStates == 12, "the text below names the capacity");
+constexpr const char* kDynamicStatesRequirement = "must be in [1, 12]";
+}  // namespace
+
+template <int N, int M, class S>
+ConfigError CareSolverT<N, M, S>::check(int states, int inputs,
+                                        const CareOptions& options) noexcept {
+  const int max_n = detail::CareWorkspace<N, M, S>::kMaxN;
+  if (detail::is_dynamic(N) ? (states < 1 || states > max_n) : states != N) {
+    return {"CareSolver: states",
+            detail::is_dynamic(N) ? kDynamicStatesRequirement : "must equal the fixed size",
+            static_cast<double>(states)};
   }
-  if (inputs < 1 || inputs > states || (!detail::is_dynamic(M) && inputs != M)) {
-    throw InvalidArgument("CareSolver: inputs must be in [1, states = " + std::to_string(states) +
-                          "]" + (detail::is_dynamic(M) ? "" : " and equal to the fixed size") +
-                          ", got " + std::to_string(inputs));
+  if (detail::is_dynamic(M) ? (inputs < 1 || inputs > states) : inputs != M) {
+    return {"CareSolver: inputs",
+            detail::is_dynamic(M) ? "must be in [1, states]" : "must equal the fixed size",
+            static_cast<double>(inputs)};
+  }
+  return options.check();
+}
+
+template <int N, int M, class S>
+CareSolverT<N, M, S>::CareSolverT(int states, int inputs, const CareOptions& options)
+    : options_(options), config_error_(check(states, inputs, options)) {
+#if defined(__cpp_exceptions)
+  throw_if_error(config_error_);
+#endif
+  if (!config_error_.ok()) {
+    // Without exceptions: a solver of a valid size that refuses every solve.
+    states = detail::is_dynamic(N) ? 1 : N;
+    inputs = detail::is_dynamic(M) ? 1 : M;
   }
   const int n = states, m = inputs;
   w_.A.setZero(n, n);
@@ -333,14 +353,15 @@ CareSolverT<N, M>::CareSolverT(int states, int inputs, const CareOptions& option
   w_.Zinv.setZero(2 * n, 2 * n);
 }
 
-template <int N, int M>
-void CareSolverT<N, M>::set_options(const CareOptions& options) {
-  options.validate();
-  options_ = options;
+template <int N, int M, class S>
+ConfigError CareSolverT<N, M, S>::try_set_options(const CareOptions& options) noexcept {
+  const ConfigError e = options.check();
+  if (e.ok()) options_ = options;
+  return e;
 }
 
-template <int N, int M>
-void CareSolverT<N, M>::reset() noexcept {
+template <int N, int M, class S>
+void CareSolverT<N, M, S>::reset() noexcept {
   w_.factor_valid = false;
   w_.factor_stale = false;
   w_.consecutive_ok = 0;
@@ -350,12 +371,24 @@ void CareSolverT<N, M>::reset() noexcept {
   report_ = CareReport();
 }
 
-template <int N, int M>
-CareStatus CareSolverT<N, M>::solve(const MatA& A, const MatB& B, const MatA& Q,
+template <int N, int M, class S>
+bool CareSolverT<N, M, S>::seed(const MatA& X) noexcept {
+  if (X.rows() != w_.n() || X.cols() != w_.n() || !X.allFinite()) return false;
+  w_.X = S(0.5) * (X + X.transpose());
+  w_.consecutive_ok = 1;  // no history to extrapolate from
+  w_.factor_valid = false;
+  w_.has_solution = true;
+  return true;
+}
+
+template <int N, int M, class S>
+CareStatus CareSolverT<N, M, S>::solve(const MatA& A, const MatB& B, const MatA& Q,
                                     const MatR& R) noexcept {
   report_ = CareReport();
   w_.dichotomy = false;
-  CareStatus st = care_impl::validate_inputs(w_, options_, report_, A, B, Q, R);
+  CareStatus st = config_error_.ok()
+                      ? care_impl::validate_inputs(w_, options_, report_, A, B, Q, R)
+                      : CareStatus::kInvalidConfiguration;
   if (st == CareStatus::kOk) {
     const CareMethod other =
         options_.primary == CareMethod::kSign ? CareMethod::kDoubling : CareMethod::kSign;
@@ -399,7 +432,7 @@ CareStatus CareSolverT<N, M>::solve(const MatA& A, const MatB& B, const MatA& Q,
   return st;
 }
 
-#define VPFLIP_CARE_SOLVER_CLASS(N, M) template class CareSolverT<N, M>;
+#define VPFLIP_CARE_SOLVER_CLASS(N, M, S) template class CareSolverT<N, M, S>;
 VPFLIP_CARE_SIZES(VPFLIP_CARE_SOLVER_CLASS)
 #undef VPFLIP_CARE_SOLVER_CLASS
 

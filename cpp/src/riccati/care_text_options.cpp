@@ -1,9 +1,7 @@
-// The CARE's static texts (CareStatus, CareMethod) and the range checks of CareOptions
-// (riccati/care.hpp).
-#include <vpflip/errors.hpp>
+// The CARE's static texts (CareStatus, CareMethod), the range checks of CareOptions and its
+// single-precision defaults (riccati/care.hpp). No string is built: the flight library's
+// builds without exceptions compile this file too.
 #include <vpflip/riccati/care.hpp>
-
-#include <string>
 
 namespace vpflip {
 
@@ -34,6 +32,8 @@ const char* to_string(CareStatus status) noexcept {
              "stability_margin of the imaginary axis)";
     case CareStatus::kWrongSize:
       return "an input's shape does not match the solver's states and inputs";
+    case CareStatus::kInvalidConfiguration:
+      return "the solver was made with sizes or options out of range (config_error() says which)";
   }
   return "unknown CARE status";
 }
@@ -50,38 +50,51 @@ const char* to_string(CareMethod method) noexcept {
 
 bool is_input_error(CareStatus status) noexcept {
   return status == CareStatus::kNonFiniteInput || status == CareStatus::kRNotPositiveDefinite ||
-         status == CareStatus::kQNotSymmetric || status == CareStatus::kWrongSize;
+         status == CareStatus::kQNotSymmetric || status == CareStatus::kWrongSize ||
+         status == CareStatus::kInvalidConfiguration;
 }
 
-void CareOptions::validate() const {
+ConfigError CareOptions::check() const noexcept {
   if (primary != CareMethod::kSign && primary != CareMethod::kDoubling) {
-    throw InvalidArgument(std::string("CareOptions.primary must be doubling or sign, got ") +
-                          to_string(primary));
+    return {"CareOptions.primary", "must be doubling or sign", 0.0, to_string(primary)};
   }
-  require_positive("CareOptions.residual_tolerance", residual_tolerance);
-  require_positive("CareOptions.refine_tolerance", refine_tolerance);
-  require_positive("CareOptions.polish_tolerance", polish_tolerance);
-  require_nonnegative("CareOptions.stability_margin", stability_margin);
-  require_nonnegative("CareOptions.symmetry_tolerance", symmetry_tolerance);
-  require_nonnegative("CareOptions.psd_tolerance", psd_tolerance);
-  if (!(residual_tolerance < 1.0)) {
-    throw InvalidArgument("CareOptions.residual_tolerance must be < 1, got " +
-                          detail::format_value(residual_tolerance));
-  }
-  if (!(stability_margin < 1.0)) {
-    throw InvalidArgument("CareOptions.stability_margin must be < 1, got " +
-                          detail::format_value(stability_margin));
-  }
-  const auto positive_int = [](const char* name, int v) {
-    if (v < 1) throw InvalidArgument(std::string(name) + " must be >= 1, got " + std::to_string(v));
+  const auto at_least_one = [](const char* name, int v) {
+    return v >= 1 ? ConfigError{} : ConfigError{name, "must be >= 1", static_cast<double>(v)};
   };
-  positive_int("CareOptions.max_newton_steps", max_newton_steps);
-  if (max_newton_steps > 100) {
-    throw InvalidArgument("CareOptions.max_newton_steps must be <= 100, got " +
-                          std::to_string(max_newton_steps));
+  for (const ConfigError& e : {
+           check_positive("CareOptions.residual_tolerance", residual_tolerance),
+           check_positive("CareOptions.refine_tolerance", refine_tolerance),
+           check_positive("CareOptions.polish_tolerance", polish_tolerance),
+           check_nonnegative("CareOptions.stability_margin", stability_margin),
+           check_nonnegative("CareOptions.symmetry_tolerance", symmetry_tolerance),
+           check_nonnegative("CareOptions.psd_tolerance", psd_tolerance),
+           residual_tolerance < 1.0 ? ConfigError{}
+                                    : ConfigError{"CareOptions.residual_tolerance", "must be < 1",
+                                                  residual_tolerance},
+           stability_margin < 1.0 ? ConfigError{}
+                                  : ConfigError{"CareOptions.stability_margin", "must be < 1",
+                                                stability_margin},
+           at_least_one("CareOptions.max_newton_steps", max_newton_steps),
+           max_newton_steps <= 100 ? ConfigError{}
+                                   : ConfigError{"CareOptions.max_newton_steps", "must be <= 100",
+                                                 static_cast<double>(max_newton_steps)},
+           at_least_one("CareOptions.max_sign_iterations", max_sign_iterations),
+           at_least_one("CareOptions.max_doubling_iterations", max_doubling_iterations),
+       }) {
+    if (!e.ok()) return e;
   }
-  positive_int("CareOptions.max_sign_iterations", max_sign_iterations);
-  positive_int("CareOptions.max_doubling_iterations", max_doubling_iterations);
+  return {};
+}
+
+CareOptions CareOptions::single_precision() noexcept {
+  CareOptions o;
+  o.residual_tolerance = 1e-4;
+  o.refine_tolerance = 1e-6;
+  o.polish_tolerance = 1e-7;
+  o.stability_margin = 5e-6;
+  o.symmetry_tolerance = 1e-5;
+  o.psd_tolerance = 1e-6;
+  return o;
 }
 
 }  // namespace vpflip

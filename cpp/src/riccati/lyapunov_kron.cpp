@@ -9,8 +9,8 @@ namespace vpflip::detail {
 
 using linalg::packed_index;
 
-template <int N, int MaxN>
-bool SymmetricLyapunovKron<N, MaxN>::factor(const MatN& Ac) noexcept {
+template <int N, int MaxN, class S>
+bool SymmetricLyapunovKron<N, MaxN, S>::factor(const MatN& Ac) noexcept {
   // Row r = (i,j), i <= j, of Ac^T X + X Ac is sum_k Ac(k,i) X(k,j) + X(i,k) Ac(k,j), where
   // X(p,q) and X(q,p) are one unknown (the packing of linalg/symmetric_pack.hpp).
   const int n = static_cast<int>(Ac.rows());  // N when fixed
@@ -28,9 +28,9 @@ bool SymmetricLyapunovKron<N, MaxN>::factor(const MatN& Ac) noexcept {
   return lu_.compute(op_);
 }
 
-template <int N, int MaxN>
-void SymmetricLyapunovKron<N, MaxN>::solve(const MatN& C, MatN& X) const noexcept {
-  CareMat<P, 1, MaxP, 1> b;
+template <int N, int MaxN, class S>
+void SymmetricLyapunovKron<N, MaxN, S>::solve(const MatN& C, MatN& X) const noexcept {
+  CareMat<P, 1, MaxP, 1, S> b;
   b.resize(lu_.size());
   linalg::pack_upper<N>(C, b.data());
   lu_.solve_in_place(b);
@@ -40,5 +40,6 @@ void SymmetricLyapunovKron<N, MaxN>::solve(const MatN& C, MatN& X) const noexcep
 
 template class SymmetricLyapunovKron<6>;
 template class SymmetricLyapunovKron<Eigen::Dynamic, kCareMaxStates>;
+template class SymmetricLyapunovKron<6, 6, float>;
 
 }  // namespace vpflip::detail

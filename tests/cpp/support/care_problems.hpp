@@ -69,12 +69,14 @@ inline Mat6 diag6(double a, double b, double c, double d, double e, double f) {
 
 // Attitude SDC systems of eq. 23 at random attitudes and rates (|theta| <= 1.3 rad keeps away
 // from the Euler singularity), with diagonal weights whose entries are log-uniform in
-// [1e-2, 1e4]; every fourth system uses the paper's Q_o = diag(1,1,1,0,0,0).
-inline std::vector<Problem> random_attitude_problems(int n, unsigned seed) {
+// [10^log10_min, 10^log10_max] (default [1e-2, 1e4]); every fourth system uses the paper's
+// Q_o = diag(1,1,1,0,0,0).
+inline std::vector<Problem> random_attitude_problems(int n, unsigned seed, double log10_min = -2,
+                                                     double log10_max = 4) {
   const auto params = QuadrotorParams::paper();
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> angle(-M_PI, M_PI), pitch(-1.3, 1.3), rate(-10, 10),
-      logw(-2, 4);
+      logw(log10_min, log10_max);
   std::vector<Problem> out;
   out.reserve(n);
   for (int i = 0; i < n; ++i) {

@@ -16,9 +16,8 @@
 /// its zero eigenvalues are computed to ~eps * max |lambda|, far inside the tolerance.
 ///
 /// check_symmetric_definite() is allocation-free and noexcept and returns a plain result;
-/// require_symmetric_definite() throws InvalidArgument naming the quantity and the value.
-
-#include <vpflip/errors.hpp>
+/// require_symmetric_definite() throws InvalidArgument naming the quantity and the value (host
+/// builds only: it does not exist without exceptions).
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
@@ -26,8 +25,12 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <string>
 #include <type_traits>
+#if defined(__cpp_exceptions)
+#include <vpflip/errors.hpp>
+
+#include <string>
+#endif
 
 namespace vpflip {
 
@@ -66,15 +69,15 @@ struct DefinitenessCheck {
   }
 };
 
-/// The checks of the policy above on a square M of fixed size N, or of dynamic size with fixed
-/// storage for MaxN (N = Eigen::Dynamic). No allocation, no exception. N and MaxN are given, not
-/// deduced, so any expression of that size converts.
-template <int N, int MaxN = N>
+/// The checks of the policy above on a square M of scalar S and fixed size N, or of dynamic size
+/// with fixed storage for MaxN (N = Eigen::Dynamic). No allocation, no exception. N, MaxN and S
+/// are given, not deduced, so any expression of that size converts. The result is in double.
+template <int N, int MaxN = N, class S = double>
 DefinitenessCheck check_symmetric_definite(
-    const std::common_type_t<Eigen::Matrix<double, N, N, Eigen::ColMajor, MaxN, MaxN>>& M,
+    const std::common_type_t<Eigen::Matrix<S, N, N, Eigen::ColMajor, MaxN, MaxN>>& M,
     double symmetry_tolerance = kDefinitenessTolerance,
     double definiteness_tolerance = kDefinitenessTolerance) noexcept {
-  using Mat = Eigen::Matrix<double, N, N, Eigen::ColMajor, MaxN, MaxN>;
+  using Mat = Eigen::Matrix<S, N, N, Eigen::ColMajor, MaxN, MaxN>;
   const int n = static_cast<int>(M.rows());
   DefinitenessCheck c;
   for (int j = 0; j < n && c.finite; ++j) {
@@ -94,7 +97,7 @@ DefinitenessCheck check_symmetric_definite(
   int arow = -1, acol = -1;
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < j; ++i) {
-      const double d = std::abs(M(i, j) - M(j, i));
+      const double d = static_cast<double>(std::abs(M(i, j) - M(j, i)));
       if (d > c.asymmetry) {
         c.asymmetry = d;
         arow = i;
@@ -103,8 +106,8 @@ DefinitenessCheck check_symmetric_definite(
     }
   }
   c.symmetric = c.asymmetry <= symmetry_tolerance * c.scale;
-  const Mat S = 0.5 * (M + M.transpose());
-  const Eigen::SelfAdjointEigenSolver<Mat> es(S, Eigen::EigenvaluesOnly);
+  const Mat sym = S(0.5) * (M + M.transpose());
+  const Eigen::SelfAdjointEigenSolver<Mat> es(sym, Eigen::EigenvaluesOnly);
   const auto& lambda = es.eigenvalues();  // ascending
   c.lambda_min = lambda(0);
   c.lambda_max_abs = std::max(std::abs(lambda(0)), std::abs(lambda(n - 1)));
@@ -121,6 +124,7 @@ DefinitenessCheck check_symmetric_definite(
   return c;
 }
 
+#if defined(__cpp_exceptions)
 namespace detail {
 /// Throws the InvalidArgument of require_symmetric_definite for a failed check (matrix_text:
 /// the matrix, formatted).
@@ -138,5 +142,7 @@ void require_symmetric_definite(const char* name, const Eigen::Matrix<double, N,
   const DefinitenessCheck c = check_symmetric_definite<N>(M, tolerance, tolerance);
   if (!c.satisfies(required)) detail::throw_not_definite(name, c, required, detail::format_matrix(M));
 }
+
+#endif  // __cpp_exceptions
 
 }  // namespace vpflip

@@ -8,6 +8,9 @@
 /// throws. Sizes: the controllers' (6 states, 3 inputs) as a fixed-size instantiation
 /// (CareSolver), and any n <= kCareMaxStates (12) states with 1 <= m <= n inputs in one
 /// dynamic-size instantiation (CareSolverDynamic) whose matrices have fixed storage for 12.
+/// Scalars: double, and float for the controllers' size (CareSolverT<6, 3, float>, the flight
+/// library in single precision, with the tolerances of CareOptions::single_precision();
+/// docs/embedded.md).
 /// Q is any symmetric matrix: positive semidefinite (the controllers' weights) or indefinite,
 /// where the stabilizing solution exists whenever (A, B) is stabilizable and the Hamiltonian has
 /// no eigenvalue on the imaginary axis (Zhou, Doyle & Glover 1996, Thm. 13.7).
@@ -34,11 +37,13 @@
 ///
 /// The backward differential Riccati sweep sits beside this in riccati/dre.hpp.
 
+#include <vpflip/config_error.hpp>
 #include <vpflip/riccati/detail/care_workspace.hpp>
 #include <vpflip/types.hpp>
 
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 namespace vpflip {
 
@@ -68,6 +73,9 @@ enum class CareStatus : std::uint8_t {
   kNotPositiveSemidefinite,   ///< the computed X is not symmetric positive semidefinite
   kNotStabilizing,            ///< A - B K has an eigenvalue outside the open left half plane
   kWrongSize,                 ///< an input's shape does not match the solver's states and inputs
+  /// The solver was made with sizes or options out of range. Only without exceptions
+  /// (-fno-exceptions), where the constructor cannot throw: config_error() says which.
+  kInvalidConfiguration,
 };
 
 /// Static, human-readable text of a status (never allocated).
@@ -117,8 +125,29 @@ struct CareOptions {
   int max_sign_iterations = 60;
   int max_doubling_iterations = 60;
 
+  /// The first option out of range (ok() when none is), as plain data.
+  ConfigError check() const noexcept;
+#if defined(__cpp_exceptions)
   /// Throws InvalidArgument naming the first option out of range.
-  void validate() const;
+  void validate() const { throw_if_error(check()); }
+#endif
+
+  /// The defaults above for single precision: every tolerance that the double defaults put
+  /// within a few hundred eps of 1e-16 moved to the same multiple of float's eps (1.2e-7):
+  /// residual_tolerance 1e-4, refine_tolerance 1e-6, polish_tolerance 1e-7,
+  /// stability_margin 5e-6 (45 eps, as 1e-14 is for double), symmetry_tolerance and
+  /// psd_tolerance 1e-5; the rest as for double.
+  static CareOptions single_precision() noexcept;
+  /// The defaults for the scalar S: CareOptions() for double, single_precision() for float.
+  template <class S>
+  static CareOptions defaults_for() noexcept {
+    static_assert(std::is_same_v<S, double> || std::is_same_v<S, float>, "float or double");
+    if constexpr (std::is_same_v<S, float>) {
+      return single_precision();
+    } else {
+      return CareOptions();
+    }
+  }
 
   /// Every option as f(name, member pointer, doc): the one list the bindings use.
   template <class F>
@@ -171,27 +200,34 @@ struct CareReport {
 };
 
 /// CARE solver (Model/Data split: options at construction, all workspace inside, about 25 kB
-/// for 6x3 and 190 kB for the dynamic size). One solver per control loop (not thread-safe);
-/// consecutive solves of a slowly varying problem warm-start from each other. Instantiated for
-/// <6, 3> (CareSolver) and <Eigen::Dynamic, Eigen::Dynamic> (CareSolverDynamic, sizes given
-/// at construction); another fixed size needs one line in VPFLIP_CARE_SIZES
-/// (cpp/src/riccati/care_internal.hpp).
-template <int N, int M>
+/// for 6x3 and 190 kB for the dynamic size in double). One solver per control loop (not
+/// thread-safe); consecutive solves of a slowly varying problem warm-start from each other.
+/// Instantiated for <6, 3> (CareSolver), <Eigen::Dynamic, Eigen::Dynamic> (CareSolverDynamic,
+/// sizes given at construction) and <6, 3, float>; another size or scalar needs one line in
+/// VPFLIP_CARE_SIZES (cpp/src/riccati/care_internal.hpp).
+template <int N, int M, class S = double>
 class CareSolverT {
  public:
   static constexpr int kStates = N;  ///< Eigen::Dynamic for the dynamic-size solver
   static constexpr int kInputs = M;
-  using MatA = typename detail::CareWorkspace<N, M>::MatA;
-  using MatB = typename detail::CareWorkspace<N, M>::MatB;
-  using MatR = typename detail::CareWorkspace<N, M>::MatR;
-  using MatK = typename detail::CareWorkspace<N, M>::MatK;
+  using Scalar = S;
+  using MatA = typename detail::CareWorkspace<N, M, S>::MatA;
+  using MatB = typename detail::CareWorkspace<N, M, S>::MatB;
+  using MatR = typename detail::CareWorkspace<N, M, S>::MatR;
+  using MatK = typename detail::CareWorkspace<N, M, S>::MatK;
 
-  /// Fixed sizes. Throws InvalidArgument when options are out of range (the only place that
-  /// can throw).
-  explicit CareSolverT(const CareOptions& options = CareOptions());
+  /// Fixed sizes. Options out of range throw InvalidArgument (the only place that can throw);
+  /// without exceptions they are kept in config_error() and every solve returns
+  /// kInvalidConfiguration.
+  explicit CareSolverT(const CareOptions& options = CareOptions::defaults_for<S>());
   /// Any size: `states` in [1, kCareMaxStates], `inputs` in [1, states] (for a fixed-size
-  /// solver they must be N and M). Throws InvalidArgument naming a size or option out of range.
-  CareSolverT(int states, int inputs, const CareOptions& options = CareOptions());
+  /// solver they must be N and M). A size or option out of range is refused as above.
+  CareSolverT(int states, int inputs, const CareOptions& options = CareOptions::defaults_for<S>());
+
+  /// The first size or option out of range (ok() when none is).
+  static ConfigError check(int states, int inputs, const CareOptions& options) noexcept;
+  /// What the constructor refused (always ok() with exceptions, which throw instead).
+  const ConfigError& config_error() const noexcept { return config_error_; }
 
   int states() const noexcept { return w_.n(); }
   int inputs() const noexcept { return w_.m(); }
@@ -216,16 +252,27 @@ class CareSolverT {
 
   /// Forgets the previous solution: the next kAuto solve is cold.
   void reset() noexcept;
+  /// Makes X the previous solution the next solve warm-starts from (e.g. the stabilizing
+  /// solution of a double-precision solve, for a float solver whose cold methods fail on a
+  /// badly scaled problem: mixed precision, docs/embedded.md). X() is then X, K() stays that of
+  /// the last solve until the next one succeeds. False (and nothing changes) when X is not
+  /// finite or not of the solver's size.
+  bool seed(const MatA& X) noexcept;
   const CareOptions& options() const noexcept { return options_; }
+  /// Replaces the options when they are in range; returns what was refused (ok() if nothing).
+  ConfigError try_set_options(const CareOptions& options) noexcept;
+#if defined(__cpp_exceptions)
   /// Throws InvalidArgument when options are out of range.
-  void set_options(const CareOptions& options);
+  void set_options(const CareOptions& options) { throw_if_error(try_set_options(options)); }
+#endif
 
  private:
   CareOptions options_;
   CareReport report_;
+  ConfigError config_error_;
   /// Problem data, candidate, method workspace and the accepted solution (internal; the
   /// algorithms are free functions over it in cpp/src/riccati/).
-  detail::CareWorkspace<N, M> w_;
+  detail::CareWorkspace<N, M, S> w_;
 };
 
 /// The controllers' solver: 6 states, 3 inputs (eqs. 22-23).
@@ -275,5 +322,6 @@ CareSolutionDynamic care_solve(const Eigen::MatrixXd& A, const Eigen::MatrixXd& 
 
 extern template class CareSolverT<6, 3>;
 extern template class CareSolverT<Eigen::Dynamic, Eigen::Dynamic>;
+extern template class CareSolverT<6, 3, float>;
 
 }  // namespace vpflip

@@ -12,12 +12,13 @@ namespace vpflip::detail {
 /// Eigen's PartialPivLU spends most of its time in blocked kernels (packing,
 /// triangular_solve_matrix) meant for large matrices. Column-major; every inner loop is a
 /// contiguous axpy or dot product. K is the size, or Eigen::Dynamic with storage for up to
-/// MaxK (the size is then that of the matrix factored; nothing is ever allocated).
-template <int K, int MaxK = K>
+/// MaxK (the size is then that of the matrix factored; nothing is ever allocated). S is the
+/// scalar (float or double).
+template <int K, int MaxK = K, class S = double>
 class DenseLU {
  public:
-  using Mat = Eigen::Matrix<double, K, K, Eigen::ColMajor, MaxK, MaxK>;
-  /// Factors P A = L U. False when a pivot is below K eps max|A| (numerically singular).
+  using Mat = Eigen::Matrix<S, K, K, Eigen::ColMajor, MaxK, MaxK>;
+  /// Factors P A = L U. False when a pivot is below K eps(S) max|A| (numerically singular).
   bool compute(const Mat& A) noexcept;
   /// B <- A^-1 B (B has size() rows).
   template <typename Derived>
@@ -28,15 +29,15 @@ class DenseLU {
   /// Size of the matrix last factored (K when fixed).
   int size() const noexcept { return static_cast<int>(lu_.rows()); }
   /// log |det A|.
-  double log_abs_det() const noexcept;
+  S log_abs_det() const noexcept;
   /// min |U(k,k)| / max |U(k,k)|, a cheap conditioning indicator.
-  double pivot_ratio() const noexcept;
+  S pivot_ratio() const noexcept;
 
  private:
-  void solve_column(double* b) const noexcept;
-  void solve_column_transposed(double* b) const noexcept;
+  void solve_column(S* b) const noexcept;
+  void solve_column_transposed(S* b) const noexcept;
   Mat lu_;
-  double inv_diag_[MaxK] = {};  ///< 1 / U(k,k)
+  S inv_diag_[MaxK] = {};  ///< 1 / U(k,k)
   int piv_[MaxK] = {};
 };
 

@@ -23,10 +23,10 @@ constexpr int packed_count(int n) noexcept {
 /// The storage of a size: itself when fixed, `capacity` when Dynamic.
 constexpr int capacity(int n, int cap) noexcept { return is_dynamic(n) ? cap : n; }
 
-/// An R x C matrix with storage for capacity(R, MaxR) x capacity(C, MaxC) entries (row vectors
-/// are row-major, as Eigen requires).
-template <int R, int C, int MaxR = R, int MaxC = C>
-using CareMat = Eigen::Matrix<double, R, C,
+/// An R x C matrix of scalar S with storage for capacity(R, MaxR) x capacity(C, MaxC) entries
+/// (row vectors are row-major, as Eigen requires).
+template <int R, int C, int MaxR = R, int MaxC = C, class S = double>
+using CareMat = Eigen::Matrix<S, R, C,
                               (capacity(R, MaxR) == 1 && capacity(C, MaxC) != 1) ? Eigen::RowMajor
                                                                                  : Eigen::ColMajor,
                               capacity(R, MaxR), capacity(C, MaxC)>;

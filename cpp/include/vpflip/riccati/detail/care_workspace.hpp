@@ -15,18 +15,20 @@
 
 namespace vpflip::detail {
 
-/// N states and M inputs, each a size or Eigen::Dynamic (then up to kCareMaxStates).
-template <int N, int M>
+/// N states and M inputs, each a size or Eigen::Dynamic (then up to kCareMaxStates), in the
+/// scalar S (float or double).
+template <int N, int M, class S = double>
 struct CareWorkspace {
+  using Scalar = S;
   static constexpr int kMaxN = capacity(N, kCareMaxStates);
   static constexpr int kMaxM = capacity(M, kCareMaxStates);
-  using MatA = CareMat<N, N, kMaxN, kMaxN>;
-  using MatB = CareMat<N, M, kMaxN, kMaxM>;
-  using MatR = CareMat<M, M, kMaxM, kMaxM>;
-  using MatK = CareMat<M, N, kMaxM, kMaxN>;
-  using MatH = CareMat<twice(N), twice(N), 2 * kMaxN, 2 * kMaxN>;
-  using VecN = CareMat<N, 1, kMaxN, 1>;
-  using VecH = CareMat<twice(N), 1, 2 * kMaxN, 1>;
+  using MatA = CareMat<N, N, kMaxN, kMaxN, S>;
+  using MatB = CareMat<N, M, kMaxN, kMaxM, S>;
+  using MatR = CareMat<M, M, kMaxM, kMaxM, S>;
+  using MatK = CareMat<M, N, kMaxM, kMaxN, S>;
+  using MatH = CareMat<twice(N), twice(N), 2 * kMaxN, 2 * kMaxN, S>;
+  using VecN = CareMat<N, 1, kMaxN, 1, S>;
+  using VecH = CareMat<twice(N), 1, 2 * kMaxN, 1, S>;
 
   // Problem data (validated copies) and derived quantities.
   MatA A, Q;
@@ -46,8 +48,8 @@ struct CareWorkspace {
   // Candidate and its residual pieces.
   MatA Xc, AtX, XGX, Res, Ac, D, T1, T2, T3;
   MatK V, Kc;
-  double residual = 0.0;     ///< relative residual of Xc [-]
-  double denominator = 0.0;  ///< its denominator, in the units of Q
+  S residual = 0;     ///< relative residual of Xc [-]
+  S denominator = 0;  ///< its denominator, in the units of Q
   bool dichotomy = false;  ///< a cold iteration converged this solve (H has no axis eigenvalue)
   bool factor_valid = false;  ///< lyap holds the operator of a recent closed loop
   bool factor_stale = false;  ///< its chord steps contracted poorly: refactor next time
@@ -55,9 +57,9 @@ struct CareWorkspace {
   int consecutive_ok = 0;     ///< how many of X, X_prev, X_prev2 are consecutive successes
 
   // Method workspace.
-  SymmetricLyapunovKron<N, kMaxN> lyap;
-  DenseLU<N, kMaxN> lu_n;
-  DenseLU<twice(N), 2 * kMaxN> lu_2n;
+  SymmetricLyapunovKron<N, kMaxN, S> lyap;
+  DenseLU<N, kMaxN, S> lu_n;
+  DenseLU<twice(N), 2 * kMaxN, S> lu_2n;
   Eigen::LDLT<MatA> ldlt;
   Eigen::LLT<MatH> llt_2n;
   Eigen::RealSchur<MatA> schur_n;

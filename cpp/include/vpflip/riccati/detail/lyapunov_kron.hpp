@@ -12,13 +12,14 @@ namespace vpflip::detail {
 
 /// Lyapunov operator X -> Ac^T X + X Ac restricted to symmetric X, as a dense system in the
 /// P = N(N+1)/2 upper-triangular unknowns (21 for N = 6), LU-factored with partial pivoting.
-/// N = Eigen::Dynamic holds up to MaxN states (78 unknowns for 12) in fixed storage.
-template <int N, int MaxN = N>
+/// N = Eigen::Dynamic holds up to MaxN states (78 unknowns for 12) in fixed storage. S is the
+/// scalar.
+template <int N, int MaxN = N, class S = double>
 class SymmetricLyapunovKron {
  public:
   static constexpr int P = packed_count(N);
   static constexpr int MaxP = packed_count(capacity(N, MaxN));
-  using MatN = CareMat<N, N, MaxN, MaxN>;
+  using MatN = CareMat<N, N, MaxN, MaxN, S>;
   /// Builds and factors the operator of Ac. False when it is numerically singular
   /// (Ac has eigenvalues with lambda_i + lambda_j = 0).
   bool factor(const MatN& Ac) noexcept;
@@ -26,8 +27,8 @@ class SymmetricLyapunovKron {
   void solve(const MatN& C, MatN& X) const noexcept;
 
  private:
-  CareMat<P, P, MaxP, MaxP> op_;
-  DenseLU<P, MaxP> lu_;
+  CareMat<P, P, MaxP, MaxP, S> op_;
+  DenseLU<P, MaxP, S> lu_;
 };
 
 }  // namespace vpflip::detail

@@ -1,0 +1,15 @@
+# The sources of the flight library (vpflip::control) that compile without exceptions or RTTI
+# today (-fno-exceptions -fno-rtti, docs/embedded.md), relative to cpp/src. The host's
+# exception-free test (tests/noexcept) and the Cortex-M7 build compile exactly these; a source
+# joins the list once it builds there. The rest of vpflip::control still throws from its
+# constructors and is host-only until then.
+set(VPFLIP_FLIGHT_NOEXCEPT_SOURCES
+  linalg/dense_lu.cpp
+  riccati/lyapunov_kron.cpp
+  riccati/care_solver.cpp
+  riccati/care_newton.cpp
+  riccati/care_sign.cpp
+  riccati/care_doubling.cpp
+  riccati/care_diagnose.cpp
+  riccati/care_text_options.cpp
+)
