@@ -27,7 +27,7 @@ export OPENBLAS_CORETYPE ?= Haswell
 
 .PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench bench-smoke benchmarks bench-compare clean \
         sanitize sanitize-python fuzz memcheck mutation \
-        stubs docs gallery
+        stubs docs gallery embedded embedded-deps
 
 # Every target with one line each: the "## " comment after its name.
 help:  ## this list
@@ -195,6 +195,25 @@ memcheck: install  ## the C++ suite (build/cpp) under valgrind memcheck, failing
 	  tail -n 3 $(BUILD)/memcheck/shard-$$i.log; grep -E "ERROR SUMMARY|definitely lost" $(BUILD)/memcheck/shard-$$i.valgrind.log; \
 	done; \
 	if [ $$status != 0 ]; then echo "memcheck: reports or failures (logs in $(BUILD)/memcheck/)"; exit 1; fi
+# The control step on a Cortex-M7 (issue 15, docs/embedded.md): the image of embedded/, cross-compiled
+# in float without exceptions, RTTI or heap, run under QEMU's mps2-an500 with semihosting;
+# tools/embedded_report.py writes $(EMBEDDED_BUILD)/report.json (sizes, stack, the printed
+# metrics) and fails when the image fails or the controller outgrows embedded/budget.json.
+# The Debian packages: the compiler, newlib (with newlib-nano), libstdc++'s headers and libraries
+# for newlib (Eigen includes <cmath>, <cstdlib>, <new>), QEMU's Arm machines, Eigen's headers and CMake.
+EMBEDDED_APT_PACKAGES := gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib \
+  qemu-system-arm libeigen3-dev cmake
+EMBEDDED_BUILD := $(BUILD)/embedded
+EMBEDDED_CMAKE := cmake -S embedded -B $(EMBEDDED_BUILD) \
+  -DCMAKE_TOOLCHAIN_FILE=$(abspath cmake/toolchains/cortex-m7.cmake)
+embedded-deps:  ## install the Arm cross toolchain and QEMU that are missing (apt, --no-install-recommends)
+	@$(MAKE) --no-print-directory deps APT_PACKAGES="$(EMBEDDED_APT_PACKAGES)"
+
+embedded: embedded-deps  ## build the Cortex-M7 image, run it under QEMU, write build/embedded/report.json, check the budget
+	$(EMBEDDED_CMAKE)
+	cmake --build $(EMBEDDED_BUILD) -j $(JOBS)
+	$(PYTHON) tools/embedded_report.py --build-dir $(EMBEDDED_BUILD) --budget embedded/budget.json
+
 # The mutation run (tools/mutation_run.py): each mutant of the core's key lines built in
 # build/mutation and run against the C++ suite and a fast Python subset; writes docs/mutation.md.
 # About an hour on 2 cores, so neither make test nor .ci/run calls it. MUTANTS=A1,I2 re-runs some.

@@ -45,8 +45,10 @@ target_link_libraries(vpflip_embedded_flight PRIVATE Eigen3::Eigen)
 # EIGEN_DONT_VECTORIZE: the M7 has no SIMD unit Eigen knows of; stated, not left to detection.
 target_compile_definitions(vpflip_embedded_flight PRIVATE EIGEN_NO_DEBUG EIGEN_NO_MALLOC EIGEN_DONT_VECTORIZE)
 # -Wdouble-promotion: the FPU is single precision, any double arithmetic is a library call.
-# -fstack-usage: each function's frame in a .su file beside its object, for the report.
-target_compile_options(vpflip_embedded_flight PRIVATE -Wall -Wextra -Wdouble-promotion -fstack-usage)
+# -fstack-usage and -fcallgraph-info=su: each function's frame (.su) and the call graph with the
+# frames (.ci) beside each object, from which the report bounds the step's stack statically.
+target_compile_options(vpflip_embedded_flight PRIVATE -Wall -Wextra -Wdouble-promotion
+  -fstack-usage -fcallgraph-info=su)
 
 add_executable(vpflip_m7.elf main.cpp startup.cpp semihosting.cpp printer.cpp stack_paint.cpp)
 target_compile_options(vpflip_m7.elf PRIVATE -Wall -Wextra -Wdouble-promotion)

@@ -36,13 +36,13 @@ Matrix6f system_matrix() {
   return a;
 }
 
-// The measured step. noinline: its stack is its own, whatever the optimiser does around it.
-__attribute__((noinline)) void solve(void* context) {
+}  // namespace
+
+// noinline: its stack is its own, whatever the optimiser does around it.
+__attribute__((noinline)) void flight_step(void* context) {
   auto& step = *static_cast<Step*>(context);
   step.x = step.a.partialPivLu().solve(step.b);
 }
-
-}  // namespace
 
 int run_flight(Printer& out) {
   Step step;
@@ -50,7 +50,7 @@ int run_flight(Printer& out) {
   const Vector6f x_true = Vector6f::LinSpaced(-1.0f, 1.5f);
   step.b = step.a * x_true;
 
-  const StackUse stack = measure_stack_use(solve, &step);
+  const StackUse stack = measure_stack_use(flight_step, &step);
 
   // Normwise backward error, in infinity norms; LU with partial pivoting keeps it a small
   // multiple of n u on such a matrix (Higham, Accuracy and Stability, ch. 9).

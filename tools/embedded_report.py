@@ -1,0 +1,277 @@
+#!/usr/bin/env python3
+"""Run the Cortex-M7 image under QEMU and write build/embedded/report.json (docs/embedded.md).
+
+Reads what the embedded build left (the ELF, its map file, GCC's call-graph files), runs the
+image on QEMU's mps2-an500 with semihosting, parses the lines it prints (embedded/printer.hpp),
+and checks the sizes against embedded/budget.json. Python 3 standard library only: it runs with
+the system python3, before any virtual environment exists.
+
+Exit status: 0 when the image passed and the budget holds, 1 when the image failed (non-zero
+exit, a fault, or no "status ok"), 2 when a size is over budget.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+IMAGE = "vpflip_m7.elf"
+MAP = "vpflip_m7.map"
+# The flight code's library (embedded/CMakeLists.txt): its objects are the controller's part.
+FLIGHT_ARCHIVE = "libvpflip_embedded_flight.a"
+# The step's symbol (embedded/flight.hpp), the root of the static stack bound.
+STEP_SYMBOL = "_ZN15vpflip_embedded11flight_stepEPv"
+
+# Output sections as the linker script lays them out: what a flash chip holds (.data's initial
+# values included) and what the RAM holds (.data again, zeroed data, the stack reservation).
+FLASH_SECTIONS = (".vectors", ".text", ".rodata", ".ARM.extab", ".ARM.exidx", ".init_array", ".data")
+RAM_SECTIONS = (".data", ".bss", ".stack")
+# Lines the image prints about the target rather than about the flight.
+TARGET_METRICS = ("cpacr", "mvfr0", "stack_reserved_bytes", "stack_bytes_step", "stack_free_bytes")
+
+PENDING = ("null until the float controller of vpflip::control builds without exceptions and "
+           "flies in the image (issue 15)")
+
+
+def section_sizes(size_tool: str, elf: Path) -> dict[str, int]:
+    """Output section sizes from `size -A`."""
+    out = subprocess.run([size_tool, "-A", str(elf)], check=True, capture_output=True, text=True).stdout
+    sizes = {}
+    for line in out.splitlines():
+        fields = line.split()
+        if len(fields) == 3 and fields[0].startswith(".") and fields[1].isdigit():
+            sizes[fields[0]] = int(fields[1])
+    return sizes
+
+
+def map_contributions(map_file: Path) -> list[tuple[str, str, int]]:
+    """(output section, input file, bytes) for each input section the linker placed.
+
+    GNU ld's map prints an input section as " NAME ADDRESS SIZE FILE", or, when NAME is long,
+    " NAME" alone and the rest on the next line. Fill between sections has no file and is left
+    to the image's total."""
+    text = map_file.read_text(errors="replace")
+    text = text[text.index("Linker script and memory map"):]
+    placed = []
+    output_section = None
+    pending_name = None
+    row = re.compile(r"^\s+(0x[0-9a-f]+)\s+(0x[0-9a-f]+)\s+(\S.*)$")
+    for line in text.splitlines():
+        head = re.match(r"^(\.\S+)(\s|$)", line)
+        if head:
+            output_section = head.group(1)
+            pending_name = None
+            continue
+        if output_section is None:
+            continue
+        named = re.match(r"^ (\.\S+|COMMON)(\s+(0x[0-9a-f]+)\s+(0x[0-9a-f]+)\s+(\S.*))?$", line)
+        if named:
+            if named.group(2):
+                placed.append((output_section, named.group(5), int(named.group(4), 16)))
+                pending_name = None
+            else:
+                pending_name = named.group(1)
+            continue
+        continued = row.match(line)
+        if continued and pending_name is not None:
+            placed.append((output_section, continued.group(3), int(continued.group(2), 16)))
+        pending_name = None
+    return placed
+
+
+def part_of(input_file: str) -> str:
+    if FLIGHT_ARCHIVE + "(" in input_file:
+        return "controller"
+    if "/vpflip_m7.elf.dir/" in input_file:
+        return "harness"
+    return "runtime"
+
+
+def parts(placed: list[tuple[str, str, int]]) -> dict[str, dict]:
+    """Flash and static RAM of the controller, the bring-up harness and the C/C++ runtime."""
+    result = {name: {"flash_bytes": 0, "static_ram_bytes": 0, "objects": set()}
+              for name in ("controller", "harness", "runtime")}
+    for section, input_file, size in placed:
+        part = result[part_of(input_file)]
+        if size:
+            part["objects"].add(re.sub(r"^.*/", "", input_file))
+        if section in FLASH_SECTIONS:
+            part["flash_bytes"] += size
+        if section in RAM_SECTIONS:
+            part["static_ram_bytes"] += size
+    for part in result.values():
+        part["objects"] = sorted(part["objects"])
+    return result
+
+
+def static_stack_bound(ci_files: list[Path], root: str) -> dict:
+    """The deepest path of frames from `root` through GCC's call graphs (-fcallgraph-info=su).
+
+    Template functions appear in each object that instantiates them, named "file:symbol": they
+    are merged by symbol. Callees without a node (library functions: memcpy, libm) or reached
+    through a pointer add an unknown amount, listed; a recursive call makes the bound unknown."""
+    frames: dict[str, int] = {}
+    dynamic: set[str] = set()
+    calls: dict[str, set[str]] = {}
+    strip = re.compile(r'^.*:(?=[^:]+$)')
+    for ci in ci_files:
+        text = ci.read_text(errors="replace")
+        for title, label in re.findall(r'node: \{ title: "([^"]+)" label: "((?:[^"\\]|\\.)*)"', text):
+            symbol = strip.sub("", title)
+            size = re.search(r"\\n(\d+) bytes \((static|dynamic[^)]*)\)", label)
+            if size:
+                frames[symbol] = max(frames.get(symbol, 0), int(size.group(1)))
+                if size.group(2) != "static":
+                    dynamic.add(symbol)
+        for source, target in re.findall(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"', text):
+            calls.setdefault(strip.sub("", source), set()).add(strip.sub("", target))
+    if root not in frames:
+        return {"bytes": None, "note": f"no call-graph node for {root}"}
+    unknown: set[str] = set()
+    recursive = False
+    deepest: dict[str, tuple[int, list[str]]] = {}
+
+    def walk(symbol: str, on_path: tuple[str, ...]) -> tuple[int, list[str]]:
+        nonlocal recursive
+        if symbol in deepest:
+            return deepest[symbol]
+        best = (0, [])
+        for callee in sorted(calls.get(symbol, ())):
+            if callee in on_path:
+                recursive = True
+            elif callee in frames:
+                below = walk(callee, on_path + (callee,))
+                best = max(best, below, key=lambda pair: pair[0])
+            else:
+                unknown.add(callee)
+        deepest[symbol] = (frames[symbol] + best[0], [symbol] + best[1])
+        return deepest[symbol]
+
+    total, path = walk(root, (root,))
+    return {
+        "bytes": None if recursive else total,
+        "deepest_path": [f"{symbol} {frames[symbol]}" for symbol in path],
+        "callees_without_frame": sorted(unknown),
+        "dynamic_frames": sorted(dynamic & set(deepest)),
+        "recursive": recursive,
+    }
+
+
+def run_image(qemu: str, elf: Path, timeout: float) -> tuple[int, str]:
+    """QEMU's exit status (main's return code, 3 after a fault, 124 on timeout) and the output.
+
+    QEMU writes semihosting output to its standard error when no chardev is given."""
+    command = [qemu, "-M", "mps2-an500", "-nographic", "-semihosting-config", "enable=on,target=native",
+               "-kernel", str(elf)]
+    try:
+        done = subprocess.run(command, capture_output=True, text=True, timeout=timeout,
+                              stdin=subprocess.DEVNULL)
+    except subprocess.TimeoutExpired as expired:
+        partial = expired.stderr or b""
+        return 124, partial.decode(errors="replace") if isinstance(partial, bytes) else partial
+    return done.returncode, done.stdout + done.stderr
+
+
+def parse_output(output: str) -> tuple[dict, dict, str | None]:
+    """The printed metrics (floats from their IEEE bits), those bits, and the status line."""
+    values: dict = {}
+    bits: dict = {}
+    status = None
+    for line in output.splitlines():
+        fields = line.split()
+        if len(fields) >= 4 and fields[0] == "metric":
+            name, kind, value = fields[1], fields[2], fields[3]
+            if kind == "f32":
+                bits[name] = value
+                values[name] = struct.unpack("<f", struct.pack("<I", int(value, 16)))[0]
+            elif kind == "u32":
+                values[name] = int(value)
+            elif kind == "x32":
+                values[name] = value
+        elif len(fields) >= 2 and fields[0] == "status":
+            status = fields[1]
+    return values, bits, status
+
+
+def over_budget(report: dict, budget: dict) -> list[str]:
+    failures = []
+    for part in ("controller", "image"):
+        for key, limit in budget[part].items():
+            value = report[part][key]
+            if value is None or value > limit:
+                failures.append(f"{part} {key} = {value} exceeds the budget {limit} (embedded/budget.json)")
+    return failures
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--build-dir", type=Path, default=Path("build/embedded"))
+    parser.add_argument("--budget", type=Path, default=Path("embedded/budget.json"))
+    parser.add_argument("--out", type=Path, help="default: BUILD_DIR/report.json")
+    parser.add_argument("--qemu", default="qemu-system-arm")
+    parser.add_argument("--size", default="arm-none-eabi-size")
+    parser.add_argument("--timeout", type=float, default=120.0, help="seconds for the QEMU run")
+    args = parser.parse_args()
+    build = args.build_dir
+    out = args.out or build / "report.json"
+
+    sections = section_sizes(args.size, build / IMAGE)
+    split = parts(map_contributions(build / MAP))
+    exit_code, output = run_image(args.qemu, build / IMAGE, args.timeout)
+    (build / "qemu_output.txt").write_text(output)
+    values, bits, status = parse_output(output)
+    stack_step = values.get("stack_bytes_step")
+
+    controller = split["controller"]
+    controller["stack_bytes_step"] = stack_step
+    # The controller's RAM: its static data plus the stack its step takes.
+    controller["ram_bytes"] = None if stack_step is None else controller["static_ram_bytes"] + stack_step
+    report = {
+        "flash_bytes": sum(sections.get(name, 0) for name in FLASH_SECTIONS),
+        "ram_bytes": sum(sections.get(name, 0) for name in RAM_SECTIONS),
+        "stack_bytes_step": stack_step,
+        "qemu_metrics": {k: v for k, v in values.items() if k not in TARGET_METRICS},
+        "qemu_metrics_f32_bits": {k: v for k, v in bits.items() if k not in TARGET_METRICS},
+        "host_float_metrics": None,
+        "host_double_metrics": None,
+        "instructions_per_step_float": None,
+        "instructions_per_step_double": None,
+        "pending": {key: PENDING for key in ("host_float_metrics", "host_double_metrics",
+                                             "instructions_per_step_float", "instructions_per_step_double")},
+        "image": {"sections": {name: sections[name] for name in FLASH_SECTIONS + RAM_SECTIONS if name in sections}},
+        "controller": controller,
+        "harness": split["harness"],
+        "runtime": split["runtime"],
+        "stack_bytes_step_static_bound": static_stack_bound(
+            sorted(build.glob("CMakeFiles/vpflip_embedded_flight.dir/**/*.ci")), STEP_SYMBOL),
+        "target": {k: values[k] for k in TARGET_METRICS if k in values},
+        "qemu_exit_code": exit_code,
+        "qemu_status": status,
+    }
+    report["image"]["flash_bytes"] = report["flash_bytes"]
+    report["image"]["ram_bytes"] = report["ram_bytes"]
+    budget = json.loads(args.budget.read_text())
+    failures = over_budget(report, budget)
+    report["budget"] = {part: budget[part] for part in ("controller", "image")}
+    report["budget_failures"] = failures
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(report, indent=2) + "\n")
+
+    print(f"{out}: image flash {report['flash_bytes']} B, RAM {report['ram_bytes']} B; controller flash "
+          f"{controller['flash_bytes']} B, RAM {controller['ram_bytes']} B (static "
+          f"{controller['static_ram_bytes']} + step stack {stack_step}); QEMU exit {exit_code}, status {status}")
+    if exit_code != 0 or status != "ok":
+        sys.stderr.write(output)
+        print(f"the image failed under QEMU (exit {exit_code}, status {status})", file=sys.stderr)
+        return 1
+    for failure in failures:
+        print(failure, file=sys.stderr)
+    return 2 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
