@@ -27,7 +27,7 @@ export OPENBLAS_CORETYPE ?= Haswell
 
 .PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench bench-smoke benchmarks bench-compare clean \
         sanitize sanitize-python fuzz memcheck mutation \
-        stubs docs gallery embedded embedded-deps
+        stubs docs gallery embedded embedded-deps embedded-probe
 
 # Every target with one line each: the "## " comment after its name.
 help:  ## this list
@@ -213,6 +213,13 @@ embedded: embedded-deps  ## build the Cortex-M7 image, run it under QEMU, write 
 	$(EMBEDDED_CMAKE)
 	cmake --build $(EMBEDDED_BUILD) -j $(JOBS)
 	$(PYTHON) tools/embedded_report.py --build-dir $(EMBEDDED_BUILD) --budget embedded/budget.json
+
+# Which sources of vpflip::control cross-compile with the image's flags, and which would need the
+# heap, libstdc++'s throws, stdio or software doubles (tools/embedded_probe.py): about 9 minutes
+# on 2 cores, so make embedded does not run it. Writes $(EMBEDDED_BUILD)/probe.json.
+embedded-probe: embedded-deps  ## cross-compile each vpflip::control source alone for the M7 and say what blocks it
+	$(EMBEDDED_CMAKE)
+	$(PYTHON) tools/embedded_probe.py --build-dir $(EMBEDDED_BUILD) --jobs $(JOBS)
 
 # The mutation run (tools/mutation_run.py): each mutant of the core's key lines built in
 # build/mutation and run against the C++ suite and a fast Python subset; writes docs/mutation.md.
