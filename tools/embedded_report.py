@@ -23,8 +23,10 @@ IMAGE = "vpflip_m7.elf"
 MAP = "vpflip_m7.map"
 # The flight code's library (embedded/CMakeLists.txt): its objects are the controller's part.
 FLIGHT_ARCHIVE = "libvpflip_embedded_flight.a"
-# The step's symbol (embedded/flight.hpp), the root of the static stack bound.
+# The step's symbol (embedded/flight.hpp), the root of the static stack bound, and the function
+# that calls it (embedded/stack_paint.cpp): a step ends when the PC is back in the caller.
 STEP_SYMBOL = "_ZN15vpflip_embedded11flight_stepEPv"
+CALLER_SYMBOL = "_ZN15vpflip_embedded17measure_stack_useEPFvPvES0_"
 
 # Output sections as the linker script lays them out: what a flash chip holds (.data's initial
 # values included) and what the RAM holds (.data again, zeroed data, the stack reservation).
@@ -161,12 +163,16 @@ def static_stack_bound(ci_files: list[Path], root: str) -> dict:
     }
 
 
+def qemu_command(qemu: str, elf: Path) -> list[str]:
+    return [qemu, "-M", "mps2-an500", "-nographic", "-semihosting-config", "enable=on,target=native",
+            "-kernel", str(elf)]
+
+
 def run_image(qemu: str, elf: Path, timeout: float) -> tuple[int, str]:
     """QEMU's exit status (main's return code, 3 after a fault, 124 on timeout) and the output.
 
     QEMU writes semihosting output to its standard error when no chardev is given."""
-    command = [qemu, "-M", "mps2-an500", "-nographic", "-semihosting-config", "enable=on,target=native",
-               "-kernel", str(elf)]
+    command = qemu_command(qemu, elf)
     try:
         done = subprocess.run(command, capture_output=True, text=True, timeout=timeout,
                               stdin=subprocess.DEVNULL)
@@ -174,6 +180,48 @@ def run_image(qemu: str, elf: Path, timeout: float) -> tuple[int, str]:
         partial = expired.stderr or b""
         return 124, partial.decode(errors="replace") if isinstance(partial, bytes) else partial
     return done.returncode, done.stdout + done.stderr
+
+
+def symbols(nm: str, elf: Path) -> dict[str, tuple[int, int]]:
+    """Address and size of each sized symbol, Thumb bit cleared."""
+    out = subprocess.run([nm, "-S", str(elf)], check=True, capture_output=True, text=True).stdout
+    table = {}
+    for line in out.splitlines():
+        fields = line.split()
+        if len(fields) == 4:
+            table[fields[3]] = (int(fields[0], 16) & ~1, int(fields[1], 16))
+    return table
+
+
+def step_instructions(qemu: str, nm: str, elf: Path, build: Path, timeout: float) -> dict:
+    """Arm instructions the target executes per step, counted by QEMU: one instruction per
+    translation block (-singlestep) and a log line per block executed (-d exec,nochain). A step
+    runs from the first instruction of flight_step until the PC is back in its caller."""
+    table = symbols(nm, elf)
+    step, (caller, caller_size) = table[STEP_SYMBOL][0], table[CALLER_SYMBOL]
+    log = build / "qemu_exec.log"
+    command = qemu_command(qemu, elf) + ["-singlestep", "-d", "exec,nochain", "-D", str(log)]
+    subprocess.run(command, capture_output=True, timeout=timeout, stdin=subprocess.DEVNULL)
+    pc_field = re.compile(r"^Trace \d+: 0x[0-9a-f]+ \[[0-9a-f]+/([0-9a-f]+)/")
+    counts, inside = [], None
+    with log.open(errors="replace") as trace:
+        for line in trace:
+            match = pc_field.match(line)
+            if not match:
+                continue
+            pc = int(match.group(1), 16)
+            if inside is None and pc == step:
+                inside = 0
+            elif inside is not None and caller <= pc < caller + caller_size:
+                counts.append(inside)
+                inside = None
+            if inside is not None:
+                inside += 1
+    log.unlink()
+    if not counts:
+        return {"per_step": None, "note": "no complete step in QEMU's execution trace"}
+    return {"per_step": round(sum(counts) / len(counts)), "min": min(counts), "max": max(counts),
+            "steps": len(counts)}
 
 
 def parse_output(output: str) -> tuple[dict, dict, str | None]:
@@ -214,6 +262,7 @@ def main() -> int:
     parser.add_argument("--out", type=Path, help="default: BUILD_DIR/report.json")
     parser.add_argument("--qemu", default="qemu-system-arm")
     parser.add_argument("--size", default="arm-none-eabi-size")
+    parser.add_argument("--nm", default="arm-none-eabi-nm")
     parser.add_argument("--timeout", type=float, default=120.0, help="seconds for the QEMU run")
     args = parser.parse_args()
     build = args.build_dir
@@ -240,6 +289,9 @@ def main() -> int:
         "host_double_metrics": None,
         "instructions_per_step_float": None,
         "instructions_per_step_double": None,
+        # Counted on the target's own instruction set (Thumb-2), for the cycle estimate.
+        "arm_instructions_per_step_qemu": step_instructions(args.qemu, args.nm, build / IMAGE, build,
+                                                            args.timeout),
         "pending": {key: PENDING for key in ("host_float_metrics", "host_double_metrics",
                                              "instructions_per_step_float", "instructions_per_step_double")},
         "image": {"sections": {name: sections[name] for name in FLASH_SECTIONS + RAM_SECTIONS if name in sections}},
