@@ -17,6 +17,7 @@ import re
 import struct
 import subprocess
 import sys
+from collections import Counter
 from pathlib import Path
 
 IMAGE = "vpflip_m7.elf"
@@ -34,6 +35,12 @@ FLASH_SECTIONS = (".vectors", ".text", ".rodata", ".ARM.extab", ".ARM.exidx", ".
 RAM_SECTIONS = (".data", ".bss", ".stack")
 # Lines the image prints about the target rather than about the flight.
 TARGET_METRICS = ("cpacr", "mvfr0", "stack_reserved_bytes", "stack_bytes_step", "stack_free_bytes")
+
+# The cycle estimate's assumptions (docs/embedded.md): the M7's cycles per instruction for compiled
+# float code from zero-wait-state memory, and the latency of vdiv.f32 / vsqrt.f32.
+LONG_LATENCY = ("vdiv", "vsqrt")
+DIV_SQRT_CYCLES = 14
+CPI_RANGE = (0.7, 1.5)
 
 PENDING = ("null until the float controller of vpflip::control builds without exceptions and "
            "flies in the image (issue 15)")
@@ -193,10 +200,19 @@ def symbols(nm: str, elf: Path) -> dict[str, tuple[int, int]]:
     return table
 
 
-def step_instructions(qemu: str, nm: str, elf: Path, build: Path, timeout: float) -> dict:
+def mnemonics(objdump: str, elf: Path) -> dict[int, str]:
+    """The mnemonic at each instruction address of the image's code."""
+    out = subprocess.run([objdump, "-d", "--no-show-raw-insn", str(elf)], check=True,
+                         capture_output=True, text=True).stdout
+    return {int(m.group(1), 16): m.group(2)
+            for m in re.finditer(r"^\s+([0-9a-f]+):\s+(\S+)", out, re.MULTILINE)}
+
+
+def step_instructions(qemu: str, nm: str, objdump: str, elf: Path, build: Path, timeout: float) -> dict:
     """Arm instructions the target executes per step, counted by QEMU: one instruction per
     translation block (-singlestep) and a log line per block executed (-d exec,nochain). A step
-    runs from the first instruction of flight_step until the PC is back in its caller."""
+    runs from the first instruction of flight_step until the PC is back in its caller. The
+    divisions and square roots among them are counted apart: the M7 takes 14 cycles for each."""
     table = symbols(nm, elf)
     step, (caller, caller_size) = table[STEP_SYMBOL][0], table[CALLER_SYMBOL]
     log = build / "qemu_exec.log"
@@ -204,6 +220,7 @@ def step_instructions(qemu: str, nm: str, elf: Path, build: Path, timeout: float
     subprocess.run(command, capture_output=True, timeout=timeout, stdin=subprocess.DEVNULL)
     pc_field = re.compile(r"^Trace \d+: 0x[0-9a-f]+ \[[0-9a-f]+/([0-9a-f]+)/")
     counts, inside = [], None
+    executed: Counter[int] = Counter()
     with log.open(errors="replace") as trace:
         for line in trace:
             match = pc_field.match(line)
@@ -217,11 +234,25 @@ def step_instructions(qemu: str, nm: str, elf: Path, build: Path, timeout: float
                 inside = None
             if inside is not None:
                 inside += 1
+                executed[pc] += 1
     log.unlink()
     if not counts:
         return {"per_step": None, "note": "no complete step in QEMU's execution trace"}
+    names = mnemonics(objdump, elf)
+    long_latency = sum(n for pc, n in executed.items() if names.get(pc, "").startswith(LONG_LATENCY))
     return {"per_step": round(sum(counts) / len(counts)), "min": min(counts), "max": max(counts),
-            "steps": len(counts)}
+            "steps": len(counts), "div_sqrt_per_step": round(long_latency / len(counts))}
+
+
+def cycle_estimate(instructions: dict) -> dict | None:
+    """Cycles and microseconds per step on a 480 MHz M7 from the Arm count (docs/embedded.md):
+    an estimate over an assumed range of cycles per instruction, never a measurement."""
+    n, slow = instructions.get("per_step"), instructions.get("div_sqrt_per_step")
+    if n is None:
+        return None
+    cycles = [round(cpi * (n - slow) + DIV_SQRT_CYCLES * slow) for cpi in CPI_RANGE]
+    return {"assumed_cpi": list(CPI_RANGE), "div_sqrt_cycles": DIV_SQRT_CYCLES, "cycles": cycles,
+            "microseconds_at_480_mhz": [round(c / 480.0, 2) for c in cycles]}
 
 
 def parse_output(output: str) -> tuple[dict, dict, str | None]:
@@ -263,6 +294,7 @@ def main() -> int:
     parser.add_argument("--qemu", default="qemu-system-arm")
     parser.add_argument("--size", default="arm-none-eabi-size")
     parser.add_argument("--nm", default="arm-none-eabi-nm")
+    parser.add_argument("--objdump", default="arm-none-eabi-objdump")
     parser.add_argument("--timeout", type=float, default=120.0, help="seconds for the QEMU run")
     args = parser.parse_args()
     build = args.build_dir
@@ -275,6 +307,7 @@ def main() -> int:
     values, bits, status = parse_output(output)
     stack_step = values.get("stack_bytes_step")
 
+    arm_count = step_instructions(args.qemu, args.nm, args.objdump, build / IMAGE, build, args.timeout)
     controller = split["controller"]
     controller["stack_bytes_step"] = stack_step
     # The controller's RAM: its static data plus the stack its step takes.
@@ -290,8 +323,8 @@ def main() -> int:
         "instructions_per_step_float": None,
         "instructions_per_step_double": None,
         # Counted on the target's own instruction set (Thumb-2), for the cycle estimate.
-        "arm_instructions_per_step_qemu": step_instructions(args.qemu, args.nm, build / IMAGE, build,
-                                                            args.timeout),
+        "arm_instructions_per_step_qemu": arm_count,
+        "m7_cycle_estimate": cycle_estimate(arm_count),
         "pending": {key: PENDING for key in ("host_float_metrics", "host_double_metrics",
                                              "instructions_per_step_float", "instructions_per_step_double")},
         "image": {"sections": {name: sections[name] for name in FLASH_SECTIONS + RAM_SECTIONS if name in sections}},
