@@ -199,20 +199,27 @@ memcheck: install  ## the C++ suite (build/cpp) under valgrind memcheck, failing
 # in float without exceptions, RTTI or heap, run under QEMU's mps2-an500 with semihosting;
 # tools/embedded_report.py writes $(EMBEDDED_BUILD)/report.json (sizes, stack, the printed
 # metrics) and fails when the image fails or the controller outgrows embedded/budget.json.
+# The same flight code built for the host (embedded/host) must print the same floats, bit for bit;
+# callgrind counts its step's instructions.
 # The Debian packages: the compiler, newlib (with newlib-nano), libstdc++'s headers and libraries
-# for newlib (Eigen includes <cmath>, <cstdlib>, <new>), QEMU's Arm machines, Eigen's headers and CMake.
+# for newlib (Eigen includes <cmath>, <cstdlib>, <new>), QEMU's Arm machines, Eigen's headers,
+# CMake, and valgrind for callgrind.
 EMBEDDED_APT_PACKAGES := gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib \
-  qemu-system-arm libeigen3-dev cmake
+  qemu-system-arm libeigen3-dev cmake valgrind
 EMBEDDED_BUILD := $(BUILD)/embedded
+EMBEDDED_HOST_BUILD := $(BUILD)/embedded-host
 EMBEDDED_CMAKE := cmake -S embedded -B $(EMBEDDED_BUILD) \
   -DCMAKE_TOOLCHAIN_FILE=$(abspath cmake/toolchains/cortex-m7.cmake)
 embedded-deps:  ## install the Arm cross toolchain and QEMU that are missing (apt, --no-install-recommends)
 	@$(MAKE) --no-print-directory deps APT_PACKAGES="$(EMBEDDED_APT_PACKAGES)"
 
-embedded: embedded-deps  ## build the Cortex-M7 image, run it under QEMU, write build/embedded/report.json, check the budget
+embedded: embedded-deps  ## build the Cortex-M7 image, run it under QEMU and its flight on the host, write build/embedded/report.json, check the budget
 	$(EMBEDDED_CMAKE)
 	cmake --build $(EMBEDDED_BUILD) -j $(JOBS)
-	$(PYTHON) tools/embedded_report.py --build-dir $(EMBEDDED_BUILD) --budget embedded/budget.json
+	cmake -S embedded/host -B $(EMBEDDED_HOST_BUILD)
+	cmake --build $(EMBEDDED_HOST_BUILD) -j $(JOBS)
+	$(PYTHON) tools/embedded_report.py --build-dir $(EMBEDDED_BUILD) --budget embedded/budget.json \
+	  --host-binary $(EMBEDDED_HOST_BUILD)/vpflip_flight_host
 
 # Which sources of vpflip::control cross-compile with the image's flags, and which would need the
 # heap, libstdc++'s throws, stdio or software doubles (tools/embedded_probe.py): about 9 minutes

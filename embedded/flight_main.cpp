@@ -61,6 +61,7 @@ int run_flight(Printer& out) {
   const float forward_error = (step.x - x_true).lpNorm<Eigen::Infinity>() / x_true.lpNorm<Eigen::Infinity>();
   const float bound = 16.0f * 6.0f * std::numeric_limits<float>::epsilon();
 
+  out.metric("steps", std::uint32_t{1});
   out.metric("stack_bytes_step", stack.used_bytes);
   out.metric("stack_free_bytes", stack.free_bytes);
   out.metric("lu6_backward_error", backward_error);

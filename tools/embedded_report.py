@@ -34,7 +34,9 @@ CALLER_SYMBOL = "_ZN15vpflip_embedded17measure_stack_useEPFvPvES0_"
 FLASH_SECTIONS = (".vectors", ".text", ".rodata", ".ARM.extab", ".ARM.exidx", ".init_array", ".data")
 RAM_SECTIONS = (".data", ".bss", ".stack")
 # Lines the image prints about the target rather than about the flight.
-TARGET_METRICS = ("cpacr", "mvfr0", "stack_reserved_bytes", "stack_bytes_step", "stack_free_bytes")
+TARGET_METRICS = ("cpacr", "mvfr0", "stack_reserved_bytes", "stack_bytes_step", "stack_free_bytes", "steps")
+# callgrind counts the instructions of the step's calls and everything they call.
+STEP_FUNCTION = "vpflip_embedded::flight_step(void*)"
 
 # The cycle estimate's assumptions (docs/embedded.md): the M7's cycles per instruction for compiled
 # float code from zero-wait-state memory, and the latency of vdiv.f32 / vsqrt.f32.
@@ -42,8 +44,8 @@ LONG_LATENCY = ("vdiv", "vsqrt")
 DIV_SQRT_CYCLES = 14
 CPI_RANGE = (0.7, 1.5)
 
-PENDING = ("null until the float controller of vpflip::control builds without exceptions and "
-           "flies in the image (issue 15)")
+PENDING_DOUBLE = ("null until the float controller of vpflip::control flies in the image: the "
+                  "double run of the same flight comes from the host library (issue 15)")
 
 
 def section_sizes(size_tool: str, elf: Path) -> dict[str, int]:
@@ -255,6 +257,22 @@ def cycle_estimate(instructions: dict) -> dict | None:
             "microseconds_at_480_mhz": [round(c / 480.0, 2) for c in cycles]}
 
 
+def host_run(binary: Path, valgrind: str, build: Path, timeout: float) -> dict:
+    """The host build of the same flight (embedded/host): its printed lines, and the x86-64
+    instructions of its steps from callgrind, collecting only inside flight_step."""
+    done = subprocess.run([str(binary)], capture_output=True, text=True, timeout=timeout)
+    values, bits, status = parse_output(done.stdout)
+    counted = build / "callgrind.out"
+    subprocess.run([valgrind, "--tool=callgrind", f"--callgrind-out-file={counted}",
+                    f"--toggle-collect={STEP_FUNCTION}", str(binary)],
+                   capture_output=True, timeout=timeout, check=True)
+    totals = re.search(r"^(?:totals|summary):\s*(\d+)", counted.read_text(), re.MULTILINE)
+    counted.unlink()
+    steps = values.get("steps")
+    return {"exit_code": done.returncode, "status": status, "values": values, "bits": bits,
+            "instructions_per_step": round(int(totals.group(1)) / steps) if totals and steps else None}
+
+
 def parse_output(output: str) -> tuple[dict, dict, str | None]:
     """The printed metrics (floats from their IEEE bits), those bits, and the status line."""
     values: dict = {}
@@ -295,7 +313,9 @@ def main() -> int:
     parser.add_argument("--size", default="arm-none-eabi-size")
     parser.add_argument("--nm", default="arm-none-eabi-nm")
     parser.add_argument("--objdump", default="arm-none-eabi-objdump")
-    parser.add_argument("--timeout", type=float, default=120.0, help="seconds for the QEMU run")
+    parser.add_argument("--timeout", type=float, default=120.0, help="seconds for each run")
+    parser.add_argument("--host-binary", type=Path, help="the host build of the flight (embedded/host)")
+    parser.add_argument("--valgrind", default="valgrind")
     args = parser.parse_args()
     build = args.build_dir
     out = args.out or build / "report.json"
@@ -308,6 +328,11 @@ def main() -> int:
     stack_step = values.get("stack_bytes_step")
 
     arm_count = step_instructions(args.qemu, args.nm, args.objdump, build / IMAGE, build, args.timeout)
+    host = host_run(args.host_binary, args.valgrind, build, args.timeout) if args.host_binary else None
+    flight = {k: v for k, v in values.items() if k not in TARGET_METRICS}
+    flight_bits = {k: v for k, v in bits.items() if k not in TARGET_METRICS}
+    host_flight = None if host is None else {k: v for k, v in host["values"].items() if k not in TARGET_METRICS}
+    host_bits = None if host is None else {k: v for k, v in host["bits"].items() if k not in TARGET_METRICS}
     controller = split["controller"]
     controller["stack_bytes_step"] = stack_step
     # The controller's RAM: its static data plus the stack its step takes.
@@ -316,17 +341,20 @@ def main() -> int:
         "flash_bytes": sum(sections.get(name, 0) for name in FLASH_SECTIONS),
         "ram_bytes": sum(sections.get(name, 0) for name in RAM_SECTIONS),
         "stack_bytes_step": stack_step,
-        "qemu_metrics": {k: v for k, v in values.items() if k not in TARGET_METRICS},
-        "qemu_metrics_f32_bits": {k: v for k, v in bits.items() if k not in TARGET_METRICS},
-        "host_float_metrics": None,
+        "qemu_metrics": flight,
+        "qemu_metrics_f32_bits": flight_bits,
+        "host_float_metrics": host_flight,
+        "host_float_metrics_f32_bits": host_bits,
+        # Same code, IEEE single precision: the floats must agree to the bit.
+        "qemu_float_differs_from_host": None if host is None else sorted(
+            k for k in set(flight_bits) | set(host_bits) if flight_bits.get(k) != host_bits.get(k)),
         "host_double_metrics": None,
-        "instructions_per_step_float": None,
+        "instructions_per_step_float": None if host is None else host["instructions_per_step"],
         "instructions_per_step_double": None,
         # Counted on the target's own instruction set (Thumb-2), for the cycle estimate.
         "arm_instructions_per_step_qemu": arm_count,
         "m7_cycle_estimate": cycle_estimate(arm_count),
-        "pending": {key: PENDING for key in ("host_float_metrics", "host_double_metrics",
-                                             "instructions_per_step_float", "instructions_per_step_double")},
+        "pending": {key: PENDING_DOUBLE for key in ("host_double_metrics", "instructions_per_step_double")},
         "image": {"sections": {name: sections[name] for name in FLASH_SECTIONS + RAM_SECTIONS if name in sections}},
         "controller": controller,
         "harness": split["harness"],
@@ -346,12 +374,23 @@ def main() -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(report, indent=2) + "\n")
 
+    if host is not None:
+        print(f"host float build: {len(host_bits)} floats, differing from QEMU's: "
+              f"{report['qemu_float_differs_from_host'] or 'none'}; x86-64 instructions per step "
+              f"{report['instructions_per_step_float']}, Arm {arm_count.get('per_step')}")
     print(f"{out}: image flash {report['flash_bytes']} B, RAM {report['ram_bytes']} B; controller flash "
           f"{controller['flash_bytes']} B, RAM {controller['ram_bytes']} B (static "
           f"{controller['static_ram_bytes']} + step stack {stack_step}); QEMU exit {exit_code}, status {status}")
     if exit_code != 0 or status != "ok":
         sys.stderr.write(output)
         print(f"the image failed under QEMU (exit {exit_code}, status {status})", file=sys.stderr)
+        return 1
+    if host is not None and (host["exit_code"] != 0 or host["status"] != "ok"):
+        print(f"the host build of the flight failed (exit {host['exit_code']})", file=sys.stderr)
+        return 1
+    if report["qemu_float_differs_from_host"]:
+        print("QEMU's floats differ from the host float build's: "
+              + ", ".join(report["qemu_float_differs_from_host"]), file=sys.stderr)
         return 1
     for failure in failures:
         print(failure, file=sys.stderr)
