@@ -3,11 +3,14 @@
 
 Reads what the embedded build left (the ELF, its map file, GCC's call-graph files), runs the
 image on QEMU's mps2-an500 with semihosting, parses the lines it prints (embedded/printer.hpp),
-and checks the sizes against embedded/budget.json. Python 3 standard library only: it runs with
-the system python3, before any virtual environment exists.
+counts the step's Arm instructions in QEMU's execution trace, runs the host build of the same
+flight (embedded/host) natively and under callgrind, and checks the sizes against
+embedded/budget.json. Python 3 standard library only: it runs with the system python3, before
+any virtual environment exists.
 
-Exit status: 0 when the image passed and the budget holds, 1 when the image failed (non-zero
-exit, a fault, or no "status ok"), 2 when a size is over budget.
+Exit status: 0 when the image passed and the budget holds; 1 when the image failed (non-zero
+exit, a fault, or no "status ok"), the host build failed, or a float differs between the two;
+2 when a size is over budget.
 """
 from __future__ import annotations
 
@@ -327,8 +330,11 @@ def main() -> int:
     values, bits, status = parse_output(output)
     stack_step = values.get("stack_bytes_step")
 
-    arm_count = step_instructions(args.qemu, args.nm, args.objdump, build / IMAGE, build, args.timeout)
-    host = host_run(args.host_binary, args.valgrind, build, args.timeout) if args.host_binary else None
+    # The traced and the host runs only for an image that passed: a failed run's counts mean nothing.
+    passed = exit_code == 0 and status == "ok"
+    arm_count = (step_instructions(args.qemu, args.nm, args.objdump, build / IMAGE, build, args.timeout)
+                 if passed else {"per_step": None, "note": "the image failed"})
+    host = host_run(args.host_binary, args.valgrind, build, args.timeout) if args.host_binary and passed else None
     flight = {k: v for k, v in values.items() if k not in TARGET_METRICS}
     flight_bits = {k: v for k, v in bits.items() if k not in TARGET_METRICS}
     host_flight = None if host is None else {k: v for k, v in host["values"].items() if k not in TARGET_METRICS}
@@ -381,7 +387,7 @@ def main() -> int:
     print(f"{out}: image flash {report['flash_bytes']} B, RAM {report['ram_bytes']} B; controller flash "
           f"{controller['flash_bytes']} B, RAM {controller['ram_bytes']} B (static "
           f"{controller['static_ram_bytes']} + step stack {stack_step}); QEMU exit {exit_code}, status {status}")
-    if exit_code != 0 or status != "ok":
+    if not passed:
         sys.stderr.write(output)
         print(f"the image failed under QEMU (exit {exit_code}, status {status})", file=sys.stderr)
         return 1
