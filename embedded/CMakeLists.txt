@@ -15,12 +15,9 @@ endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/flight_build.cmake)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-# Eigen's headers are the same for every architecture: Debian's, found through Eigen's package.
-# Its version file compares the pointer size with the host's, so it is checked here instead.
-set(VPFLIP_HOST_SIZEOF_VOID_P ${CMAKE_SIZEOF_VOID_P})
-unset(CMAKE_SIZEOF_VOID_P)
+# Eigen's headers are the same for every architecture: Debian's, found through Eigen's package
+# (installed without a pointer size, so its version file accepts a 32-bit target).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-set(CMAKE_SIZEOF_VOID_P ${VPFLIP_HOST_SIZEOF_VOID_P})
 
 add_library(vpflip_embedded_flight STATIC ${VPFLIP_FLIGHT_SOURCES})
 target_link_libraries(vpflip_embedded_flight PRIVATE Eigen3::Eigen)
