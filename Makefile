@@ -27,7 +27,7 @@ export OPENBLAS_CORETYPE ?= Haswell
 
 .PHONY: help deps venv install cpp cpp-test consumer-test py-test test demo bench bench-smoke benchmarks bench-compare clean \
         sanitize sanitize-python fuzz memcheck mutation \
-        stubs docs gallery
+        stubs docs gallery embedded embedded-deps embedded-probe
 
 # Every target with one line each: the "## " comment after its name.
 help:  ## this list
@@ -198,6 +198,39 @@ memcheck: install  ## the C++ suite (build/cpp) under valgrind memcheck, failing
 	  tail -n 3 $(BUILD)/memcheck/shard-$$i.log; grep -E "ERROR SUMMARY|definitely lost" $(BUILD)/memcheck/shard-$$i.valgrind.log; \
 	done; \
 	if [ $$status != 0 ]; then echo "memcheck: reports or failures (logs in $(BUILD)/memcheck/)"; exit 1; fi
+# The control step on a Cortex-M7 (issue 15, docs/embedded.md): the image of embedded/, cross-compiled
+# in float without exceptions, RTTI or heap, run under QEMU's mps2-an500 with semihosting;
+# tools/embedded_report.py writes $(EMBEDDED_BUILD)/report.json (sizes, stack, the printed
+# metrics) and fails when the image fails or the controller outgrows embedded/budget.json.
+# The same flight code built for the host (embedded/host) must print the same floats, bit for bit;
+# callgrind counts its step's instructions.
+# The Debian packages: the compiler, newlib (with newlib-nano), libstdc++'s headers and libraries
+# for newlib (Eigen includes <cmath>, <cstdlib>, <new>), QEMU's Arm machines, Eigen's headers,
+# CMake, and valgrind for callgrind.
+EMBEDDED_APT_PACKAGES := gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib \
+  qemu-system-arm libeigen3-dev cmake valgrind
+EMBEDDED_BUILD := $(BUILD)/embedded
+EMBEDDED_HOST_BUILD := $(BUILD)/embedded-host
+EMBEDDED_CMAKE := cmake -S embedded -B $(EMBEDDED_BUILD) \
+  -DCMAKE_TOOLCHAIN_FILE=$(abspath cmake/toolchains/cortex-m7.cmake)
+embedded-deps:  ## install the Arm cross toolchain and QEMU that are missing (apt, --no-install-recommends)
+	@$(MAKE) --no-print-directory deps APT_PACKAGES="$(EMBEDDED_APT_PACKAGES)"
+
+embedded: embedded-deps  ## build the Cortex-M7 image, run it under QEMU and its flight on the host, write build/embedded/report.json, check the budget
+	$(EMBEDDED_CMAKE)
+	cmake --build $(EMBEDDED_BUILD) -j $(JOBS)
+	cmake -S embedded/host -B $(EMBEDDED_HOST_BUILD)
+	cmake --build $(EMBEDDED_HOST_BUILD) -j $(JOBS)
+	$(PYTHON) tools/embedded_report.py --build-dir $(EMBEDDED_BUILD) --budget embedded/budget.json \
+	  --host-binary $(EMBEDDED_HOST_BUILD)/vpflip_flight_host
+
+# Which sources of vpflip::control cross-compile with the image's flags, and which would need the
+# heap, libstdc++'s throws, stdio or software doubles (tools/embedded_probe.py): about 9 minutes
+# on 2 cores, so make embedded does not run it. Writes $(EMBEDDED_BUILD)/probe.json.
+embedded-probe: embedded-deps  ## cross-compile each vpflip::control source alone for the M7 and say what blocks it
+	$(EMBEDDED_CMAKE)
+	$(PYTHON) tools/embedded_probe.py --build-dir $(EMBEDDED_BUILD) --jobs $(JOBS)
+
 # The mutation run (tools/mutation_run.py): each mutant of the core's key lines built in
 # build/mutation and run against the C++ suite and a fast Python subset; writes docs/mutation.md.
 # About an hour on 2 cores, so neither make test nor .ci/run calls it. MUTANTS=A1,I2 re-runs some.

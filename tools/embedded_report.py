@@ -1,0 +1,407 @@
+#!/usr/bin/env python3
+"""Run the Cortex-M7 image under QEMU and write build/embedded/report.json (docs/embedded.md).
+
+Reads what the embedded build left (the ELF, its map file, GCC's call-graph files), runs the
+image on QEMU's mps2-an500 with semihosting, parses the lines it prints (embedded/printer.hpp),
+counts the step's Arm instructions in QEMU's execution trace, runs the host build of the same
+flight (embedded/host) natively and under callgrind, and checks the sizes against
+embedded/budget.json. Python 3 standard library only: it runs with the system python3, before
+any virtual environment exists.
+
+Exit status: 0 when the image passed and the budget holds; 1 when the image failed (non-zero
+exit, a fault, or no "status ok"), the host build failed, or a float differs between the two;
+2 when a size is over budget.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import struct
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+
+IMAGE = "vpflip_m7.elf"
+MAP = "vpflip_m7.map"
+# The flight code's library (embedded/CMakeLists.txt): its objects are the controller's part.
+FLIGHT_ARCHIVE = "libvpflip_embedded_flight.a"
+# The step's symbol (embedded/flight.hpp), the root of the static stack bound, and the function
+# that calls it (embedded/stack_paint.cpp): a step ends when the PC is back in the caller.
+STEP_SYMBOL = "_ZN15vpflip_embedded11flight_stepEPv"
+CALLER_SYMBOL = "_ZN15vpflip_embedded17measure_stack_useEPFvPvES0_"
+
+# Output sections as the linker script lays them out: what a flash chip holds (.data's initial
+# values included) and what the RAM holds (.data again, zeroed data, the stack reservation).
+FLASH_SECTIONS = (".vectors", ".text", ".rodata", ".ARM.extab", ".ARM.exidx", ".init_array", ".data")
+RAM_SECTIONS = (".data", ".bss", ".stack")
+# Lines the image prints about the target rather than about the flight.
+TARGET_METRICS = ("cpacr", "mvfr0", "stack_reserved_bytes", "stack_bytes_step", "stack_free_bytes", "steps")
+# callgrind counts the instructions of the step's calls and everything they call.
+STEP_FUNCTION = "vpflip_embedded::flight_step(void*)"
+
+# The cycle estimate's assumptions (docs/embedded.md): the M7's cycles per instruction for compiled
+# float code from zero-wait-state memory, and the latency of vdiv.f32 / vsqrt.f32.
+LONG_LATENCY = ("vdiv", "vsqrt")
+DIV_SQRT_CYCLES = 14
+CPI_RANGE = (0.7, 1.5)
+
+PENDING_DOUBLE = ("null until the float controller of vpflip::control flies in the image: the "
+                  "double run of the same flight comes from the host library (issue 15)")
+
+
+def section_sizes(size_tool: str, elf: Path) -> dict[str, int]:
+    """Output section sizes from `size -A`."""
+    out = subprocess.run([size_tool, "-A", str(elf)], check=True, capture_output=True, text=True).stdout
+    sizes = {}
+    for line in out.splitlines():
+        fields = line.split()
+        if len(fields) == 3 and fields[0].startswith(".") and fields[1].isdigit():
+            sizes[fields[0]] = int(fields[1])
+    return sizes
+
+
+def map_contributions(map_file: Path) -> list[tuple[str, str, int]]:
+    """(output section, input file, bytes) for each input section the linker placed.
+
+    GNU ld's map prints an input section as " NAME ADDRESS SIZE FILE", or, when NAME is long,
+    " NAME" alone and the rest on the next line. Fill between sections has no file and is left
+    to the image's total."""
+    text = map_file.read_text(errors="replace")
+    text = text[text.index("Linker script and memory map"):]
+    placed = []
+    output_section = None
+    pending_name = None
+    row = re.compile(r"^\s+(0x[0-9a-f]+)\s+(0x[0-9a-f]+)\s+(\S.*)$")
+    for line in text.splitlines():
+        head = re.match(r"^(\.\S+)(\s|$)", line)
+        if head:
+            output_section = head.group(1)
+            pending_name = None
+            continue
+        if output_section is None:
+            continue
+        named = re.match(r"^ (\.\S+|COMMON)(\s+(0x[0-9a-f]+)\s+(0x[0-9a-f]+)\s+(\S.*))?$", line)
+        if named:
+            if named.group(2):
+                placed.append((output_section, named.group(5), int(named.group(4), 16)))
+                pending_name = None
+            else:
+                pending_name = named.group(1)
+            continue
+        continued = row.match(line)
+        if continued and pending_name is not None:
+            placed.append((output_section, continued.group(3), int(continued.group(2), 16)))
+        pending_name = None
+    return placed
+
+
+def part_of(input_file: str) -> str:
+    if FLIGHT_ARCHIVE + "(" in input_file:
+        return "controller"
+    if "/vpflip_m7.elf.dir/" in input_file:
+        return "harness"
+    return "runtime"
+
+
+def parts(placed: list[tuple[str, str, int]]) -> dict[str, dict]:
+    """Flash and static RAM of the controller, the bring-up harness and the C/C++ runtime."""
+    result = {name: {"flash_bytes": 0, "static_ram_bytes": 0, "objects": set()}
+              for name in ("controller", "harness", "runtime")}
+    for section, input_file, size in placed:
+        part = result[part_of(input_file)]
+        if size:
+            part["objects"].add(re.sub(r"^.*/", "", input_file))
+        if section in FLASH_SECTIONS:
+            part["flash_bytes"] += size
+        if section in RAM_SECTIONS:
+            part["static_ram_bytes"] += size
+    for part in result.values():
+        part["objects"] = sorted(part["objects"])
+    return result
+
+
+def static_stack_bound(ci_files: list[Path], root: str) -> dict:
+    """The deepest path of frames from `root` through GCC's call graphs (-fcallgraph-info=su).
+
+    Template functions appear in each object that instantiates them, named "file:symbol": they
+    are merged by symbol. Callees without a node (library functions: memcpy, libm) or reached
+    through a pointer add an unknown amount, listed; a recursive call makes the bound unknown."""
+    frames: dict[str, int] = {}
+    dynamic: set[str] = set()
+    calls: dict[str, set[str]] = {}
+    strip = re.compile(r'^.*:(?=[^:]+$)')
+    for ci in ci_files:
+        text = ci.read_text(errors="replace")
+        for title, label in re.findall(r'node: \{ title: "([^"]+)" label: "((?:[^"\\]|\\.)*)"', text):
+            symbol = strip.sub("", title)
+            size = re.search(r"\\n(\d+) bytes \((static|dynamic[^)]*)\)", label)
+            if size:
+                frames[symbol] = max(frames.get(symbol, 0), int(size.group(1)))
+                if size.group(2) != "static":
+                    dynamic.add(symbol)
+        for source, target in re.findall(r'edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"', text):
+            calls.setdefault(strip.sub("", source), set()).add(strip.sub("", target))
+    if root not in frames:
+        return {"bytes": None, "note": f"no call-graph node for {root}"}
+    unknown: set[str] = set()
+    recursive = False
+    deepest: dict[str, tuple[int, list[str]]] = {}
+
+    def walk(symbol: str, on_path: tuple[str, ...]) -> tuple[int, list[str]]:
+        nonlocal recursive
+        if symbol in deepest:
+            return deepest[symbol]
+        best = (0, [])
+        for callee in sorted(calls.get(symbol, ())):
+            if callee in on_path:
+                recursive = True
+            elif callee in frames:
+                below = walk(callee, on_path + (callee,))
+                best = max(best, below, key=lambda pair: pair[0])
+            else:
+                unknown.add(callee)
+        deepest[symbol] = (frames[symbol] + best[0], [symbol] + best[1])
+        return deepest[symbol]
+
+    total, path = walk(root, (root,))
+    return {
+        "bytes": None if recursive else total,
+        "deepest_path": [f"{symbol} {frames[symbol]}" for symbol in path],
+        "callees_without_frame": sorted(unknown),
+        "dynamic_frames": sorted(dynamic & set(deepest)),
+        "recursive": recursive,
+    }
+
+
+def qemu_command(qemu: str, elf: Path) -> list[str]:
+    return [qemu, "-M", "mps2-an500", "-nographic", "-semihosting-config", "enable=on,target=native",
+            "-kernel", str(elf)]
+
+
+def run_image(qemu: str, elf: Path, timeout: float) -> tuple[int, str]:
+    """QEMU's exit status (main's return code, 3 after a fault, 124 on timeout) and the output.
+
+    QEMU writes semihosting output to its standard error when no chardev is given."""
+    command = qemu_command(qemu, elf)
+    try:
+        done = subprocess.run(command, capture_output=True, text=True, timeout=timeout,
+                              stdin=subprocess.DEVNULL)
+    except subprocess.TimeoutExpired as expired:
+        partial = expired.stderr or b""
+        return 124, partial.decode(errors="replace") if isinstance(partial, bytes) else partial
+    return done.returncode, done.stdout + done.stderr
+
+
+def symbols(nm: str, elf: Path) -> dict[str, tuple[int, int]]:
+    """Address and size of each sized symbol, Thumb bit cleared."""
+    out = subprocess.run([nm, "-S", str(elf)], check=True, capture_output=True, text=True).stdout
+    table = {}
+    for line in out.splitlines():
+        fields = line.split()
+        if len(fields) == 4:
+            table[fields[3]] = (int(fields[0], 16) & ~1, int(fields[1], 16))
+    return table
+
+
+def mnemonics(objdump: str, elf: Path) -> dict[int, str]:
+    """The mnemonic at each instruction address of the image's code."""
+    out = subprocess.run([objdump, "-d", "--no-show-raw-insn", str(elf)], check=True,
+                         capture_output=True, text=True).stdout
+    return {int(m.group(1), 16): m.group(2)
+            for m in re.finditer(r"^\s+([0-9a-f]+):\s+(\S+)", out, re.MULTILINE)}
+
+
+def step_instructions(qemu: str, nm: str, objdump: str, elf: Path, build: Path, timeout: float) -> dict:
+    """Arm instructions the target executes per step, counted by QEMU: one instruction per
+    translation block (-singlestep) and a log line per block executed (-d exec,nochain). A step
+    runs from the first instruction of flight_step until the PC is back in its caller. The
+    divisions and square roots among them are counted apart: the M7 takes 14 cycles for each."""
+    table = symbols(nm, elf)
+    step, (caller, caller_size) = table[STEP_SYMBOL][0], table[CALLER_SYMBOL]
+    log = build / "qemu_exec.log"
+    command = qemu_command(qemu, elf) + ["-singlestep", "-d", "exec,nochain", "-D", str(log)]
+    subprocess.run(command, capture_output=True, timeout=timeout, stdin=subprocess.DEVNULL)
+    pc_field = re.compile(r"^Trace \d+: 0x[0-9a-f]+ \[[0-9a-f]+/([0-9a-f]+)/")
+    counts, inside = [], None
+    executed: Counter[int] = Counter()
+    with log.open(errors="replace") as trace:
+        for line in trace:
+            match = pc_field.match(line)
+            if not match:
+                continue
+            pc = int(match.group(1), 16)
+            if inside is None and pc == step:
+                inside = 0
+            elif inside is not None and caller <= pc < caller + caller_size:
+                counts.append(inside)
+                inside = None
+            if inside is not None:
+                inside += 1
+                executed[pc] += 1
+    log.unlink()
+    if not counts:
+        return {"per_step": None, "note": "no complete step in QEMU's execution trace"}
+    names = mnemonics(objdump, elf)
+    long_latency = sum(n for pc, n in executed.items() if names.get(pc, "").startswith(LONG_LATENCY))
+    return {"per_step": round(sum(counts) / len(counts)), "min": min(counts), "max": max(counts),
+            "steps": len(counts), "div_sqrt_per_step": round(long_latency / len(counts))}
+
+
+def cycle_estimate(instructions: dict) -> dict | None:
+    """Cycles and microseconds per step on a 480 MHz M7 from the Arm count (docs/embedded.md):
+    an estimate over an assumed range of cycles per instruction, never a measurement."""
+    n, slow = instructions.get("per_step"), instructions.get("div_sqrt_per_step")
+    if n is None:
+        return None
+    cycles = [round(cpi * (n - slow) + DIV_SQRT_CYCLES * slow) for cpi in CPI_RANGE]
+    return {"assumed_cpi": list(CPI_RANGE), "div_sqrt_cycles": DIV_SQRT_CYCLES, "cycles": cycles,
+            "microseconds_at_480_mhz": [round(c / 480.0, 2) for c in cycles]}
+
+
+def host_run(binary: Path, valgrind: str, build: Path, timeout: float) -> dict:
+    """The host build of the same flight (embedded/host): its printed lines, and the x86-64
+    instructions of its steps from callgrind, collecting only inside flight_step."""
+    done = subprocess.run([str(binary)], capture_output=True, text=True, timeout=timeout)
+    values, bits, status = parse_output(done.stdout)
+    counted = build / "callgrind.out"
+    subprocess.run([valgrind, "--tool=callgrind", f"--callgrind-out-file={counted}",
+                    f"--toggle-collect={STEP_FUNCTION}", str(binary)],
+                   capture_output=True, timeout=timeout, check=True)
+    totals = re.search(r"^(?:totals|summary):\s*(\d+)", counted.read_text(), re.MULTILINE)
+    counted.unlink()
+    steps = values.get("steps")
+    return {"exit_code": done.returncode, "status": status, "values": values, "bits": bits,
+            "instructions_per_step": round(int(totals.group(1)) / steps) if totals and steps else None}
+
+
+def parse_output(output: str) -> tuple[dict, dict, str | None]:
+    """The printed metrics (floats from their IEEE bits), those bits, and the status line."""
+    values: dict = {}
+    bits: dict = {}
+    status = None
+    for line in output.splitlines():
+        fields = line.split()
+        if len(fields) >= 4 and fields[0] == "metric":
+            name, kind, value = fields[1], fields[2], fields[3]
+            if kind == "f32":
+                bits[name] = value
+                values[name] = struct.unpack("<f", struct.pack("<I", int(value, 16)))[0]
+            elif kind == "u32":
+                values[name] = int(value)
+            elif kind == "x32":
+                values[name] = value
+        elif len(fields) >= 2 and fields[0] == "status":
+            status = fields[1]
+    return values, bits, status
+
+
+def over_budget(report: dict, budget: dict) -> list[str]:
+    failures = []
+    for part in ("controller", "image"):
+        for key, limit in budget[part].items():
+            value = report[part][key]
+            if value is None or value > limit:
+                failures.append(f"{part} {key} = {value} exceeds the budget {limit} (embedded/budget.json)")
+    return failures
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--build-dir", type=Path, default=Path("build/embedded"))
+    parser.add_argument("--budget", type=Path, default=Path("embedded/budget.json"))
+    parser.add_argument("--out", type=Path, help="default: BUILD_DIR/report.json")
+    parser.add_argument("--qemu", default="qemu-system-arm")
+    parser.add_argument("--size", default="arm-none-eabi-size")
+    parser.add_argument("--nm", default="arm-none-eabi-nm")
+    parser.add_argument("--objdump", default="arm-none-eabi-objdump")
+    parser.add_argument("--timeout", type=float, default=120.0, help="seconds for each run")
+    parser.add_argument("--host-binary", type=Path, help="the host build of the flight (embedded/host)")
+    parser.add_argument("--valgrind", default="valgrind")
+    args = parser.parse_args()
+    build = args.build_dir
+    out = args.out or build / "report.json"
+
+    sections = section_sizes(args.size, build / IMAGE)
+    split = parts(map_contributions(build / MAP))
+    exit_code, output = run_image(args.qemu, build / IMAGE, args.timeout)
+    (build / "qemu_output.txt").write_text(output)
+    values, bits, status = parse_output(output)
+    stack_step = values.get("stack_bytes_step")
+
+    # The traced and the host runs only for an image that passed: a failed run's counts mean nothing.
+    passed = exit_code == 0 and status == "ok"
+    arm_count = (step_instructions(args.qemu, args.nm, args.objdump, build / IMAGE, build, args.timeout)
+                 if passed else {"per_step": None, "note": "the image failed"})
+    host = host_run(args.host_binary, args.valgrind, build, args.timeout) if args.host_binary and passed else None
+    flight = {k: v for k, v in values.items() if k not in TARGET_METRICS}
+    flight_bits = {k: v for k, v in bits.items() if k not in TARGET_METRICS}
+    host_flight = None if host is None else {k: v for k, v in host["values"].items() if k not in TARGET_METRICS}
+    host_bits = None if host is None else {k: v for k, v in host["bits"].items() if k not in TARGET_METRICS}
+    controller = split["controller"]
+    controller["stack_bytes_step"] = stack_step
+    # The controller's RAM: its static data plus the stack its step takes.
+    controller["ram_bytes"] = None if stack_step is None else controller["static_ram_bytes"] + stack_step
+    report = {
+        "flash_bytes": sum(sections.get(name, 0) for name in FLASH_SECTIONS),
+        "ram_bytes": sum(sections.get(name, 0) for name in RAM_SECTIONS),
+        "stack_bytes_step": stack_step,
+        "qemu_metrics": flight,
+        "qemu_metrics_f32_bits": flight_bits,
+        "host_float_metrics": host_flight,
+        "host_float_metrics_f32_bits": host_bits,
+        # Same code, IEEE single precision: the floats must agree to the bit.
+        "qemu_float_differs_from_host": None if host is None else sorted(
+            k for k in set(flight_bits) | set(host_bits) if flight_bits.get(k) != host_bits.get(k)),
+        "host_double_metrics": None,
+        "instructions_per_step_float": None if host is None else host["instructions_per_step"],
+        "instructions_per_step_double": None,
+        # Counted on the target's own instruction set (Thumb-2), for the cycle estimate.
+        "arm_instructions_per_step_qemu": arm_count,
+        "m7_cycle_estimate": cycle_estimate(arm_count),
+        "pending": {key: PENDING_DOUBLE for key in ("host_double_metrics", "instructions_per_step_double")},
+        "image": {"sections": {name: sections[name] for name in FLASH_SECTIONS + RAM_SECTIONS if name in sections}},
+        "controller": controller,
+        "harness": split["harness"],
+        "runtime": split["runtime"],
+        "stack_bytes_step_static_bound": static_stack_bound(
+            sorted(build.glob("CMakeFiles/vpflip_embedded_flight.dir/**/*.ci")), STEP_SYMBOL),
+        "target": {k: values[k] for k in TARGET_METRICS if k in values},
+        "qemu_exit_code": exit_code,
+        "qemu_status": status,
+    }
+    report["image"]["flash_bytes"] = report["flash_bytes"]
+    report["image"]["ram_bytes"] = report["ram_bytes"]
+    budget = json.loads(args.budget.read_text())
+    failures = over_budget(report, budget)
+    report["budget"] = {part: budget[part] for part in ("controller", "image")}
+    report["budget_failures"] = failures
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(report, indent=2) + "\n")
+
+    if host is not None:
+        print(f"host float build: {len(host_bits)} floats, differing from QEMU's: "
+              f"{report['qemu_float_differs_from_host'] or 'none'}; x86-64 instructions per step "
+              f"{report['instructions_per_step_float']}, Arm {arm_count.get('per_step')}")
+    print(f"{out}: image flash {report['flash_bytes']} B, RAM {report['ram_bytes']} B; controller flash "
+          f"{controller['flash_bytes']} B, RAM {controller['ram_bytes']} B (static "
+          f"{controller['static_ram_bytes']} + step stack {stack_step}); QEMU exit {exit_code}, status {status}")
+    if not passed:
+        sys.stderr.write(output)
+        print(f"the image failed under QEMU (exit {exit_code}, status {status})", file=sys.stderr)
+        return 1
+    if host is not None and (host["exit_code"] != 0 or host["status"] != "ok"):
+        print(f"the host build of the flight failed (exit {host['exit_code']})", file=sys.stderr)
+        return 1
+    if report["qemu_float_differs_from_host"]:
+        print("QEMU's floats differ from the host float build's: "
+              + ", ".join(report["qemu_float_differs_from_host"]), file=sys.stderr)
+        return 1
+    for failure in failures:
+        print(failure, file=sys.stderr)
+    return 2 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
