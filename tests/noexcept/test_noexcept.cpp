@@ -58,6 +58,8 @@ void refused_options_become_a_status() {
   // A valid replacement makes the solver usable.
   CHECK(solver.try_set_options(vpflip::CareOptions::defaults_for<S>()).ok());
   CHECK(solver.options().max_newton_steps == vpflip::CareOptions().max_newton_steps);
+  CHECK(solver.config_error().ok());
+  CHECK(solver.solve(h.A, h.B, h.Q, h.R) == vpflip::CareStatus::kOk);
 }
 
 template <class S>
@@ -83,6 +85,8 @@ void sizes_out_of_range_are_named() {
   vpflip::CareSolverDynamic solver(13, 2);
   CHECK(!solver.config_error().ok());
   CHECK(solver.states() == 1);  // a valid size that refuses every solve
+  CHECK(solver.try_set_options(vpflip::CareOptions()).ok());
+  CHECK(!solver.config_error().ok());  // options cannot mend a refused size
 }
 
 }  // namespace

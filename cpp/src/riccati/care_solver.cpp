@@ -321,11 +321,13 @@ ConfigError CareSolverT<N, M, S>::check(int states, int inputs,
 
 template <int N, int M, class S>
 CareSolverT<N, M, S>::CareSolverT(int states, int inputs, const CareOptions& options)
-    : options_(options), config_error_(check(states, inputs, options)) {
+    : options_(options),
+      config_error_(check(states, inputs, options)),
+      size_refused_(!check(states, inputs, CareOptions()).ok()) {
 #if defined(__cpp_exceptions)
   throw_if_error(config_error_);
 #endif
-  if (!config_error_.ok()) {
+  if (size_refused_) {
     // Without exceptions: a solver of a valid size that refuses every solve.
     states = detail::is_dynamic(N) ? 1 : N;
     inputs = detail::is_dynamic(M) ? 1 : M;
@@ -356,7 +358,10 @@ CareSolverT<N, M, S>::CareSolverT(int states, int inputs, const CareOptions& opt
 template <int N, int M, class S>
 ConfigError CareSolverT<N, M, S>::try_set_options(const CareOptions& options) noexcept {
   const ConfigError e = options.check();
-  if (e.ok()) options_ = options;
+  if (e.ok()) {
+    options_ = options;
+    if (!size_refused_) config_error_ = ConfigError{};  // refused options only: usable now
+  }
   return e;
 }
 

@@ -260,6 +260,7 @@ class CareSolverT {
   bool seed(const MatA& X) noexcept;
   const CareOptions& options() const noexcept { return options_; }
   /// Replaces the options when they are in range; returns what was refused (ok() if nothing).
+  /// Without exceptions, valid options also mend a solver whose options were refused.
   ConfigError try_set_options(const CareOptions& options) noexcept;
 #if defined(__cpp_exceptions)
   /// Throws InvalidArgument when options are out of range.
@@ -270,6 +271,7 @@ class CareSolverT {
   CareOptions options_;
   CareReport report_;
   ConfigError config_error_;
+  bool size_refused_ = false;  ///< the refusal was of the sizes (options cannot mend it)
   /// Problem data, candidate, method workspace and the accepted solution (internal; the
   /// algorithms are free functions over it in cpp/src/riccati/).
   detail::CareWorkspace<N, M, S> w_;
