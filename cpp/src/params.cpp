@@ -1,5 +1,8 @@
-#include <vpflip/errors.hpp>
 #include <vpflip/params.hpp>
+
+#if VPFLIP_HAS_EXCEPTIONS
+#include <vpflip/errors.hpp>
+#endif
 
 #include <cmath>
 #include <string>
@@ -9,10 +12,30 @@ namespace vpflip {
 QuadrotorParams QuadrotorParams::paper(KLiftReading k_reading) {
   QuadrotorParams p;
   p.k_lift = (k_reading == KLiftReading::kTable1) ? 2.98e-5 : 2.98e-6;
+#if VPFLIP_HAS_EXCEPTIONS
   p.validate();
+#endif
   return p;
 }
 
+namespace {
+bool positive(double v) { return std::isfinite(v) && v > 0.0; }
+bool nonnegative(double v) { return std::isfinite(v) && v >= 0.0; }
+}  // namespace
+
+bool QuadrotorParams::valid() const noexcept {
+  // The checks of validate(), in its order.
+  const double ix = inertia.x(), iy = inertia.y(), iz = inertia.z();
+  return positive(arm_length) && positive(rotor_radius) && positive(k_lift) && positive(ix) &&
+         positive(iy) && positive(iz) && positive(mass) && nonnegative(drag.x()) &&
+         nonnegative(drag.y()) && nonnegative(drag.z()) && positive(gravity) &&
+         positive(air_density) && positive(omega_min) && positive(omega_ss) && num_blades >= 1 &&
+         positive(chord) && positive(lift_slope) && positive(alpha_max) && std::isfinite(alpha_min) &&
+         alpha_min < 0.0 && nonnegative(inflow_velocity) &&
+         !(ix > iy + iz || iy > ix + iz || iz > ix + iy);
+}
+
+#if VPFLIP_HAS_EXCEPTIONS
 void QuadrotorParams::validate() const {
   require_positive("arm_length [m]", arm_length);
   require_positive("rotor_radius [m]", rotor_radius);
@@ -49,6 +72,7 @@ void QuadrotorParams::validate() const {
                           detail::format_value(iz) + ") [kg m^2]");
   }
 }
+#endif
 
 double QuadrotorParams::thrust_scale() const {
   // eq. 8: K = rho pi R^4 omega_ss^2

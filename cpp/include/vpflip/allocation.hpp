@@ -13,12 +13,26 @@
 /// immutable; allocate() writes into a caller-owned AllocationResult and never touches the heap.
 /// StatefulAllocator is the PX4-style convenience that remembers the previous C_T.
 ///
+/// Scalar: the allocator is a class template over the scalar S of the step
+/// (VariablePitchAllocatorT<S>, AllocationResultT<S>, StatefulAllocatorT<S>), instantiated for
+/// float and double in allocation.cpp; the plain names are the double ones. Parameters and
+/// options stay double (configuration, validated at construction); the values the step uses
+/// are converted to S once, at construction. The double step computes exactly what it did
+/// before templating.
+///
+/// Errors: try_allocate() / try_update() never throw and return an AllocationStatus; they are
+/// the step of a build without exceptions. allocate() / update() and the throwing constructor
+/// (InvalidArgument, SolverError naming the values) exist when exceptions are enabled
+/// (VPFLIP_HAS_EXCEPTIONS); without exceptions the constructor records whether the parameters
+/// and options are valid (valid()) and every try_ call on an invalid allocator is refused.
+///
 /// Notation (paper): a = (-1, 1, -1, 1) are the yaw signs of the rotors (eqs. 11, 14);
 /// s = sqrt(2) tau_psi / (R K) is the scaled yaw command (eq. 14); f(C_T) the scaled yaw
 /// torque; Lambda(C_T) = W - W_yaw (s - f(C_T)) F(C_T) (after eq. 19) with W = I.
 /// The constraint matrix A of eq. 13 has the one-dimensional null space n = (1, -1, 1, -1)/2,
 /// which is exactly the direction along which eq. 15 trades thrust effort for yaw torque.
 
+#include <vpflip/detail/exceptions.hpp>
 #include <vpflip/params.hpp>
 #include <vpflip/types.hpp>
 
@@ -126,8 +140,12 @@ struct AllocatorOptions {
   /// 0.5 contracts for every factor rho < 3 of the linearised map (the plain one needs rho < 1).
   double relaxation = 0.5;
 
+  /// True when every option is in range (the checks of validate(), without exceptions).
+  bool valid() const noexcept;
+#if VPFLIP_HAS_EXCEPTIONS
   /// Throws InvalidArgument naming the first option out of range.
   void validate() const;
+#endif
 
   /// Every option as f(name, member pointer, doc): the one list of the bindings and [allocation].
   template <class F>
@@ -147,21 +165,30 @@ struct AllocatorOptions {
   }
 };
 
+/// What a non-throwing allocation returned.
+enum class AllocationStatus {
+  kOk,                    ///< out written in full
+  kNonFiniteInput,        ///< wrench or ct_prev not finite; out not written
+  kOverflow,              ///< a part of the result was not finite (huge inputs); out not written
+  kInvalidConfiguration,  ///< the allocator's parameters or options are invalid; out not written
+};
+
 /// The output of one allocation. Fixed size; written in place by allocate().
-struct AllocationResult {
+template <class S>
+struct AllocationResultT {
   /// C_T rebuilt from the saturated blades by the inverse of eq. 21 [-]. This is the
   /// "previous C_T" to pass to the next call (reading "allocation.previous_ct").
-  RotorVec ct = RotorVec::Zero();
+  RotorVecT<S> ct = RotorVecT<S>::Zero();
   /// C_T from eq. 20 before saturation [-].
-  RotorVec ct_unsaturated = RotorVec::Zero();
+  RotorVecT<S> ct_unsaturated = RotorVecT<S>::Zero();
   /// Blade angles after saturation to [alpha_min, alpha_max] [rad].
-  RotorVec alpha = RotorVec::Zero();
+  RotorVecT<S> alpha = RotorVecT<S>::Zero();
   /// Blade angles of eq. 21 before saturation [rad].
-  RotorVec alpha_unsaturated = RotorVec::Zero();
+  RotorVecT<S> alpha_unsaturated = RotorVecT<S>::Zero();
   /// The wrench actually applied: eq. 12 (with eq. 10's pitch row) at ct [N, N m].
-  Wrench applied = Wrench::Zero();
+  WrenchT<S> applied = WrenchT<S>::Zero();
   /// The wrench requested [N, N m].
-  Wrench commanded = Wrench::Zero();
+  WrenchT<S> commanded = WrenchT<S>::Zero();
   /// Per-rotor flag: the blade angle of eq. 21 was outside [alpha_min, alpha_max].
   Eigen::Matrix<bool, kNumRotors, 1> saturated = Eigen::Matrix<bool, kNumRotors, 1>::Constant(false);
   /// Any rotor saturated.
@@ -175,120 +202,173 @@ struct AllocationResult {
   /// |n^T Lambda(C) C| at C = ct_unsaturated, with Lambda as printed (after eq. 19) [-]:
   /// zero exactly at the fixed point of eq. 20 (C = G(C)); in one-step mode it measures how far
   /// the single update is from that fixed point.
-  double fixed_point_residual = 0.0;
+  S fixed_point_residual = S(0);
   /// The Lambda-guard branch of the (last) evaluation of eq. 20 (kOk in Newton mode, which
   /// never inverts Lambda).
   LambdaStatus lambda_status = LambdaStatus::kOk;
 };
+using AllocationResult = AllocationResultT<double>;
 
 /// The variable-pitch allocator of eqs. 8-21. Immutable after construction; allocate() is
 /// const, re-entrant and allocation-free.
-class VariablePitchAllocator {
+template <class S>
+class VariablePitchAllocatorT {
  public:
+  using Scalar = S;
+  using RotorVecS = RotorVecT<S>;
+  using WrenchS = WrenchT<S>;
+  using Result = AllocationResultT<S>;
   static constexpr int kRotors = kNumRotors;
   static constexpr int kConstraints = 3;  ///< rows of A in eq. 13: T, tau_phi, tau_theta
 
-  /// Copies and validates params and options (InvalidArgument on bad values).
-  explicit VariablePitchAllocator(const QuadrotorParams& params,
-                                  const AllocatorOptions& options = AllocatorOptions{});
+  /// Copies params and options. With exceptions: validates them (InvalidArgument on bad
+  /// values). Without: records the result of the same checks in valid().
+  explicit VariablePitchAllocatorT(const QuadrotorParams& params,
+                                   const AllocatorOptions& options = AllocatorOptions{});
 
-  /// One allocation (the pipeline in the file comment).
+  /// False when the parameters or options given at construction were invalid (only possible
+  /// without exceptions; such an allocator refuses every try_allocate()).
+  bool valid() const noexcept { return valid_; }
+
+  /// One allocation (the pipeline in the file comment), never throwing.
   /// @param wrench  commanded (T [N], tau_phi, tau_theta, tau_psi [N m])
   /// @param ct_prev the previous C_T [-], normally the previous result's `ct` (rebuilt from
   ///                the saturated blades); hover_ct() for the first call
-  /// @param out     written in full
-  /// Throws InvalidArgument when wrench or ct_prev is not finite, SolverError if the result is
-  /// not finite (only reachable through overflow of huge inputs).
-  void allocate(const Wrench& wrench, const RotorVec& ct_prev, AllocationResult& out) const;
+  /// @param out     written in full when the status is kOk, untouched otherwise
+  AllocationStatus try_allocate(const WrenchS& wrench, const RotorVecS& ct_prev, Result& out) const noexcept;
+
+#if VPFLIP_HAS_EXCEPTIONS
+  /// One allocation as try_allocate(). Throws InvalidArgument when wrench or ct_prev is not
+  /// finite, SolverError if the result is not finite (only reachable through overflow of huge
+  /// inputs).
+  void allocate(const WrenchS& wrench, const RotorVecS& ct_prev, Result& out) const;
   /// Value-returning convenience of allocate().
-  AllocationResult allocate(const Wrench& wrench, const RotorVec& ct_prev) const;
+  Result allocate(const WrenchS& wrench, const RotorVecS& ct_prev) const;
   /// allocate() from hover_ct().
-  AllocationResult allocate(const Wrench& wrench) const;
+  Result allocate(const WrenchS& wrench) const;
+#endif
 
   /// Hover C_T: four equal m g / (4 K) (eq. 8 with T = m g) [-].
-  RotorVec hover_ct() const;
+  RotorVecS hover_ct() const;
   /// Eq. 21: alpha = 1.5 lambda + 6 C_T / (sigma C_l_alpha) [rad] (no saturation).
-  RotorVec alpha_from_ct(const RotorVec& ct) const;
+  RotorVecS alpha_from_ct(const RotorVecS& ct) const;
   /// Inverse of eq. 21: C_T = sigma C_l_alpha / 2 (alpha / 3 - lambda / 2) [-].
-  RotorVec ct_from_alpha(const RotorVec& alpha) const;
+  RotorVecS ct_from_alpha(const RotorVecS& alpha) const;
   /// Eq. 12 with the pitch row of eq. 10: (T, tau_phi, tau_theta, tau_psi) [N, N m] from C_T,
   /// with the yaw law of the options (eq. 11 for kAbsThreeHalves).
-  Wrench wrench_from_ct(const RotorVec& ct) const;
+  WrenchS wrench_from_ct(const RotorVecS& ct) const;
   /// f(C_T) of eq. 14 (signed law) or eq. 11 scaled by sqrt(2)/(R K) (abs law) [-].
-  double yaw_function(const RotorVec& ct) const;
+  S yaw_function(const RotorVecS& ct) const;
   /// Diagonal of Lambda(C_T) = W - W_yaw (s - f(C_T)) F(C_T) as printed (no guard), with
   /// s = sqrt(2) tau_psi / (R K) [-]. F uses the ct_floor of the options.
-  RotorVec lambda_diagonal(const RotorVec& ct, double tau_psi) const;
+  RotorVecS lambda_diagonal(const RotorVecS& ct, S tau_psi) const;
   /// Saturate blade angles to [alpha_min, alpha_max] [rad].
-  RotorVec saturate(const RotorVec& alpha) const;
+  RotorVecS saturate(const RotorVecS& alpha) const;
 
   /// The constraint matrix A of eq. 13 (K included) [N per unit C_T].
-  const Eigen::Matrix<double, 3, 4>& constraint_matrix() const { return A_; }
+  const Eigen::Matrix<S, 3, 4>& constraint_matrix() const { return A_; }
   /// K = rho pi R^4 omega_ss^2 of eq. 8 [N].
-  double thrust_scale() const { return K_; }
+  S thrust_scale() const { return K_; }
   /// Total thrust with every blade at alpha_min [N] (about -10.0 N for the paper's vehicle).
-  double min_total_thrust() const;
+  S min_total_thrust() const;
   /// Total thrust with every blade at alpha_max [N] (about 9.09 N for the paper's vehicle).
-  double max_total_thrust() const;
+  S max_total_thrust() const;
 
   const QuadrotorParams& params() const { return params_; }
   const AllocatorOptions& options() const { return options_; }
 
  private:
+  /// What one solve produced before the result is written.
+  struct Solve {
+    RotorVecS ct;
+    RotorVecS alpha_unsaturated;
+    S fixed_point_residual;
+    LambdaStatus status;
+    int iterations;
+    bool converged;
+  };
+  /// Eq. 20 (one step or converged) and eq. 21; false when any part is not finite.
+  bool solve(const WrenchS& wrench, const RotorVecS& ct_prev, Solve& st) const;
+  /// Saturation and the rebuilt wrench into out.
+  void finish(const WrenchS& wrench, const Solve& st, Result& out) const;
   /// One evaluation of eq. 20 at ct_eval with the guard; returns G(ct_eval).
-  RotorVec eq20(const Vec3& zeta, double s, const RotorVec& ct_eval, LambdaStatus& status) const;
+  RotorVecS eq20(const Vec3T<S>& zeta, S s, const RotorVecS& ct_eval, LambdaStatus& status) const;
   /// r(t) = n^T Lambda(C) C at C = C_p + t n, and dr/dt.
-  void residual(const RotorVec& ct_p, double s, double t, double& r, double& drdt) const;
+  void residual(const RotorVecS& ct_p, S s, S t, S& r, S& drdt) const;
   /// Newton solve of r(t) = 0; returns C on the constraint set.
-  RotorVec solve_newton(const RotorVec& ct_p, double s, double t0, int& iterations,
-                        bool& converged) const;
+  RotorVecS solve_newton(const RotorVecS& ct_p, S s, S t0, int& iterations, bool& converged) const;
   /// Relaxed Picard iteration of eq. 20.
-  RotorVec solve_picard(const Vec3& zeta, double s, const RotorVec& ct_prev, int& iterations,
-                        bool& converged, LambdaStatus& status) const;
+  RotorVecS solve_picard(const Vec3T<S>& zeta, S s, const RotorVecS& ct_prev, int& iterations,
+                         bool& converged, LambdaStatus& status) const;
   /// F_ii(C) C_i and its derivative d(F_ii C_i)/dC_i (with the floor), per rotor.
-  void floored_gradient(const RotorVec& ct, RotorVec& p, RotorVec& dp) const;
+  void floored_gradient(const RotorVecS& ct, RotorVecS& p, RotorVecS& dp) const;
   /// Exact gradient of f: g_i = df/dC_i.
-  RotorVec yaw_gradient(const RotorVec& ct) const;
+  RotorVecS yaw_gradient(const RotorVecS& ct) const;
   /// The floored F(C_T) diagonal of eq. 17.
-  RotorVec F_diagonal(const RotorVec& ct) const;
-  double scaled_yaw(double tau_psi) const;  ///< s = sqrt(2) tau_psi / (R K)
+  RotorVecS F_diagonal(const RotorVecS& ct) const;
+  S scaled_yaw(S tau_psi) const;  ///< s = sqrt(2) tau_psi / (R K)
 
   QuadrotorParams params_;
   AllocatorOptions options_;
-  double K_ = 0.0;          ///< [N]
-  double sigma_cla_ = 0.0;  ///< sigma C_l_alpha [1/rad]
-  double inflow_ = 0.0;     ///< lambda of eq. 21 [-]
-  Eigen::Matrix<double, 3, 4> A_;      ///< eq. 13
-  Eigen::Matrix<double, 4, 3> A_pinv_; ///< A^T (A A^T)^-1 (W = I)
+  bool valid_ = true;
+  // The configuration the step uses, in S (converted once here; for double the values
+  // themselves).
+  S K_ = S(0);          ///< [N]
+  S sigma_cla_ = S(0);  ///< sigma C_l_alpha [1/rad]
+  S inflow_ = S(0);     ///< lambda of eq. 21 [-]
+  S rotor_radius_ = S(0);  ///< R [m]
+  S alpha_min_ = S(0), alpha_max_ = S(0);  ///< blade-angle bounds [rad]
+  S yaw_weight_ = S(0), ct_floor_ = S(0), lambda_min_ = S(0), rcond_min_ = S(0);
+  S tolerance_ = S(0), relaxation_ = S(0);
+  Eigen::Matrix<S, 3, 4> A_ = Eigen::Matrix<S, 3, 4>::Zero();      ///< eq. 13
+  Eigen::Matrix<S, 4, 3> A_pinv_ = Eigen::Matrix<S, 4, 3>::Zero(); ///< A^T (A A^T)^-1 (W = I)
 };
+using VariablePitchAllocator = VariablePitchAllocatorT<double>;
 
 /// PX4-style convenience: remembers the previous C_T between calls.
 /// The first update() starts from hover C_T = m g / (4 K) on every rotor; update() allocates
 /// nothing.
-class StatefulAllocator {
+template <class S>
+class StatefulAllocatorT {
  public:
-  explicit StatefulAllocator(const VariablePitchAllocator& allocator);
-  StatefulAllocator(const QuadrotorParams& params,
-                    const AllocatorOptions& options = AllocatorOptions{});
+  using Allocator = VariablePitchAllocatorT<S>;
+  using Result = AllocationResultT<S>;
+
+  explicit StatefulAllocatorT(const Allocator& allocator);
+  StatefulAllocatorT(const QuadrotorParams& params,
+                     const AllocatorOptions& options = AllocatorOptions{});
 
   /// Forget the past: the next update starts from hover.
   void reset();
+  /// The next update starts from ct [-]; false (state unchanged) when ct is not finite.
+  bool try_reset(const RotorVecT<S>& ct) noexcept;
+  /// Allocate `wrench` [N, N m] from the remembered C_T; on kOk remember the new `ct` and the
+  /// result (last()); otherwise the state is unchanged. Never throws.
+  AllocationStatus try_update(const WrenchT<S>& wrench) noexcept;
+#if VPFLIP_HAS_EXCEPTIONS
   /// The next update starts from ct [-] (InvalidArgument when not finite).
-  void reset(const RotorVec& ct);
+  void reset(const RotorVecT<S>& ct);
   /// Allocate `wrench` [N, N m] from the remembered C_T, remember the new `ct`, return the result.
   /// On an exception the state is unchanged.
-  const AllocationResult& update(const Wrench& wrench);
+  const Result& update(const WrenchT<S>& wrench);
+#endif
 
   /// The C_T the next update starts from [-].
-  const RotorVec& ct_prev() const { return ct_prev_; }
+  const RotorVecT<S>& ct_prev() const { return ct_prev_; }
   /// The result of the last update (all zero before the first).
-  const AllocationResult& last() const { return last_; }
-  const VariablePitchAllocator& allocator() const { return allocator_; }
+  const Result& last() const { return last_; }
+  const Allocator& allocator() const { return allocator_; }
 
  private:
-  VariablePitchAllocator allocator_;
-  RotorVec ct_prev_;
-  AllocationResult last_;
+  Allocator allocator_;
+  RotorVecT<S> ct_prev_;
+  Result last_;
 };
+using StatefulAllocator = StatefulAllocatorT<double>;
+
+extern template class VariablePitchAllocatorT<float>;
+extern template class VariablePitchAllocatorT<double>;
+extern template class StatefulAllocatorT<float>;
+extern template class StatefulAllocatorT<double>;
 
 }  // namespace vpflip

@@ -31,3 +31,41 @@ inline constexpr double kInitialRotationTolerance = 1e-9;
 inline constexpr double kDefaultERFloor = 1e-6;
 
 }  // namespace vpflip
+
+namespace vpflip {
+
+/// The thresholds above for each scalar type of the flight library (float and double). The
+/// double values are the constants above, unchanged; the float ones are chosen against the
+/// float epsilon eps_f = 2^-23 ~ 1.19e-7 for the same role, the reason beside each.
+template <class S>
+struct ScalarThresholds;
+
+template <>
+struct ScalarThresholds<double> {
+  static constexpr double rotation_tolerance = kRotationTolerance;
+  static constexpr double gimbal_lock_cos = kGimbalLockCos;
+  static constexpr double euler_singularity_cos = kEulerSingularityCos;
+  static constexpr double e_R_floor = kDefaultERFloor;
+};
+
+template <>
+struct ScalarThresholds<float> {
+  /// ||R^T R - I||_F of a rotation rounded to float, or kept on SO(3) by lie_step, is a few
+  /// eps_f (~7 eps_f ~ 8e-7 at most: 9 entries, each a 3-term dot product): the double value
+  /// 1e-6 would be within a factor 1.2 of it. 1e-4 (~840 eps_f) keeps the double value's role,
+  /// never tripping on round-off and always on a matrix that is not a rotation.
+  static constexpr float rotation_tolerance = 1e-4f;
+  /// The double value 1e-14 is ~45 eps_d, about 100 times the round-off of R's entries; the
+  /// same margin in float is ~45 eps_f ~ 5e-6, rounded up to 1e-5.
+  static constexpr float gimbal_lock_cos = 1e-5f;
+  /// J^-1 amplifies relative errors by ~1/cos^2 theta... the double value 1e-9 leaves ~7 of 16
+  /// digits (eps_d / 1e-9); 1e-4 leaves ~3 of float's 7 (eps_f / 1e-4 ~ 1e-3).
+  static constexpr float euler_singularity_cos = 1e-4f;
+  /// e_R's denominator 2 sqrt(tr + 1) = 2 delta, delta the distance to a half turn. In float
+  /// tr + 1 carries ~2 eps_f of round-off, i.e. delta is noise below sqrt(2 eps_f) ~ 5e-4 rad.
+  /// The floor 1e-2 (delta < 5e-3 rad) puts the floored region 10 times above that noise, as
+  /// the double 1e-6 (delta < 5e-7) is ~24 times above sqrt(2 eps_d) ~ 2e-8.
+  static constexpr float e_R_floor = 1e-2f;
+};
+
+}  // namespace vpflip

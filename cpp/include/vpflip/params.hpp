@@ -4,6 +4,7 @@
 /// section 2 (K of eq. 8, sigma and the inflow ratio lambda of eq. 21, omega_min).
 /// Parameters are immutable once validated: controllers and models copy them at construction.
 
+#include <vpflip/detail/exceptions.hpp>
 #include <vpflip/types.hpp>
 
 namespace vpflip {
@@ -40,10 +41,15 @@ struct QuadrotorParams {
   /// The paper's vehicle (Tables 1 and 2), validated.
   static QuadrotorParams paper(KLiftReading k_reading = KLiftReading::kTable1);
 
+  /// True when every parameter passes the checks of validate() (never throws: the form a
+  /// build without exceptions validates with).
+  bool valid() const noexcept;
+#if VPFLIP_HAS_EXCEPTIONS
   /// Throws InvalidArgument naming the first parameter that is not finite or out of range
   /// (non-positive mass, inertia, lengths, speeds, densities; alpha_max <= 0; alpha_min >= 0;
   /// fewer than one blade; negative drag).
   void validate() const;
+#endif
 
   /// K = rho * pi * R^4 * omega_ss^2, the thrust scale of eq. 8 [N].
   double thrust_scale() const;
