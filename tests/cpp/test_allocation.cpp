@@ -7,9 +7,12 @@
 #include <vpflip/params.hpp>
 
 #include <cmath>
+#include <iostream>
 #include <limits>
+#include <memory>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -551,4 +554,156 @@ TEST(Allocation, AllocateAndUpdateDoNotTouchTheHeap) {
   }
   const std::size_t n = counter.allocations();
   EXPECT_EQ(n, 0u);
+}
+
+// --- Float against double (the flight computer's scalar) ----------------------------------
+// The double reference is evaluated at the float inputs (cast back exactly), so the difference
+// is the float arithmetic alone. Its bound: eq. 20 solves with A Lambda^-1 A^T, whose condition
+// number is ~40 at Lambda = I (rcond 0.025) and a few times that where Lambda is clamped, so
+// C_T carries ~cond * eps_f relative error: tolerances are a few hundred eps_f.
+
+namespace {
+
+using WrenchF = vpflip::WrenchT<float>;
+using RotorVecF = vpflip::RotorVecT<float>;
+constexpr double kEpsF = std::numeric_limits<float>::epsilon();
+
+/// The wrenches of the paper's runs: hover, climb, roll and pitch torques, the inverted part of
+/// a flip (negative thrust, reversed blades), yaw, and saturating commands on either side.
+std::vector<Wrench> paper_wrenches() {
+  const QuadrotorParams p = QuadrotorParams::paper();
+  const double mg = p.mass * p.gravity;
+  std::vector<Wrench> ws = {Wrench(mg, 0, 0, 0),        Wrench(mg, 0, 0, 0.05),   Wrench(6.0, 0.2, -0.1, 0.0),
+                            Wrench(mg, 0.8, 0, 0),       Wrench(1.0, -0.6, 0.3, 0.02), Wrench(-mg, 0.3, 0, 0),
+                            Wrench(-8.0, -0.4, 0.2, 0.01), Wrench(0.0, 0.0, 0.0, 0.0), Wrench(100, 1, 1, 1),
+                            Wrench(-100, 0, 0, 0),       Wrench(9.0, 1.5, 0, 0),    Wrench(mg, 0, 0, 0.3)};
+  // A flip: thrust from hover through zero to inverted and back, with a roll torque pulse.
+  for (int k = 0; k <= 40; ++k) {
+    const double s = k / 40.0;
+    ws.emplace_back(mg * std::cos(2 * M_PI * s), 0.9 * std::sin(2 * M_PI * s), 0.05 * s, 0.02 * (1 - s));
+  }
+  return ws;
+}
+
+struct AllocErrors {
+  double ct = 0, alpha = 0, applied = 0, residual = 0;
+  int flag_mismatch = 0, saturated = 0;
+};
+
+AllocErrors compare_float_to_double(const AllocatorOptions& o) {
+  const VariablePitchAllocator d(QuadrotorParams::paper(), o);
+  const vpflip::VariablePitchAllocatorT<float> f(QuadrotorParams::paper(), o);
+  AllocErrors e;
+  RotorVecF ct_prev_f = f.hover_ct();
+  for (const Wrench& w_in : paper_wrenches()) {
+    const WrenchF wf = w_in.cast<float>();
+    const vpflip::AllocationResultT<float> rf = f.allocate(wf, ct_prev_f);
+    const AllocationResult rd = d.allocate(wf.cast<double>(), ct_prev_f.cast<double>());
+    const double ct_scale = std::max(rd.ct_unsaturated.cwiseAbs().maxCoeff(), 1e-3);
+    e.ct = std::max(e.ct, (rf.ct_unsaturated.cast<double>() - rd.ct_unsaturated).cwiseAbs().maxCoeff() / ct_scale);
+    e.alpha = std::max(e.alpha, (rf.alpha.cast<double>() - rd.alpha).cwiseAbs().maxCoeff());
+    const double w_scale = std::max(rd.applied.cwiseAbs().maxCoeff(), 1.0);
+    e.applied = std::max(e.applied, (rf.applied.cast<double>() - rd.applied).cwiseAbs().maxCoeff() / w_scale);
+    e.residual = std::max(e.residual, double(rf.fixed_point_residual));
+    for (int i = 0; i < 4; ++i) {
+      // A flag may differ only where the blade is within the float error of a bound.
+      const double a = rd.alpha_unsaturated(i);
+      const double to_bound = std::min(std::abs(a - 0.5235987755982988), std::abs(a + 0.5235987755982988));
+      if (rf.saturated(i) != rd.saturated(i) && to_bound > 1e-4) ++e.flag_mismatch;
+      e.saturated += rd.saturated(i);
+    }
+    ct_prev_f = rf.ct;  // chained as in flight
+  }
+  return e;
+}
+
+}  // namespace
+
+TEST(AllocationFloat, FloatAgreesWithDoubleOnThePaperWrenchesIncludingSaturation) {
+  for (LambdaGuard guard : {LambdaGuard::kClampDiagonal, LambdaGuard::kFallbackToW}) {
+    const AllocErrors e = compare_float_to_double(options(AllocationMode::kOneStep, YawLaw::kSignedSqrt, guard));
+    std::cout << "[ float-vs-double one step, eps_f ] ct " << e.ct / kEpsF << " alpha " << e.alpha / kEpsF
+              << " applied " << e.applied / kEpsF << " (" << e.saturated << " saturated blades)\n";
+    EXPECT_LT(e.ct, 256 * kEpsF);
+    EXPECT_LT(e.alpha, 256 * kEpsF);
+    EXPECT_LT(e.applied, 256 * kEpsF);
+    EXPECT_EQ(e.flag_mismatch, 0);
+    EXPECT_GT(e.saturated, 20);  // saturation is exercised
+  }
+}
+
+TEST(AllocationFloat, FloatConvergedModesReachTheFixedPointWithinTheFloatTolerance) {
+  for (FixedPointSolver solver : {FixedPointSolver::kNewton, FixedPointSolver::kPicard}) {
+    AllocatorOptions o = options(AllocationMode::kConverged);
+    o.fixed_point_solver = solver;
+    const AllocErrors e = compare_float_to_double(o);
+    std::cout << "[ float-vs-double converged, eps_f ] ct " << e.ct / kEpsF << " alpha " << e.alpha / kEpsF
+              << " applied " << e.applied / kEpsF << " max residual " << e.residual << "\n";
+    // The float tolerance of r(t) is 1e-6 (allocation.cpp): C_T within ~1e-6 / dr/dt of the
+    // double fixed point, i.e. a few 1e-5 relative to C_T ~ 0.06.
+    EXPECT_LT(e.ct, 1e-4);
+    EXPECT_LT(e.alpha, 1e-4);
+    EXPECT_LT(e.applied, 1e-4);
+    EXPECT_EQ(e.flag_mismatch, 0);
+  }
+}
+
+TEST(AllocationFloat, TryAllocateReportsAStatusWhereAllocateThrowsAndLeavesOutUntouched) {
+  const vpflip::VariablePitchAllocatorT<float> f(QuadrotorParams::paper());
+  const VariablePitchAllocator d(QuadrotorParams::paper());
+  vpflip::AllocationResultT<float> out;
+  out.iterations = -7;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(f.try_allocate(WrenchF(nan, 0, 0, 0), f.hover_ct(), out), vpflip::AllocationStatus::kNonFiniteInput);
+  EXPECT_EQ(f.try_allocate(WrenchF(4.6f, 0, 0, 0), RotorVecF::Constant(nan), out),
+            vpflip::AllocationStatus::kNonFiniteInput);
+  // 1e30 N overflows the float blade angles and residual (|C_T|^(3/2)).
+  EXPECT_EQ(f.try_allocate(WrenchF(1e30f, 1e30f, 0, 1e30f), f.hover_ct(), out), vpflip::AllocationStatus::kOverflow);
+  EXPECT_EQ(out.iterations, -7);
+  EXPECT_THROW(f.allocate(WrenchF(1e30f, 1e30f, 0, 1e30f), f.hover_ct()), vpflip::SolverError);
+  EXPECT_THROW(d.allocate(Wrench(1e300, 1e300, 0, 1e300)), vpflip::SolverError);
+  EXPECT_EQ(d.try_allocate(Wrench(1e300, 1e300, 0, 1e300), d.hover_ct(), *std::make_unique<AllocationResult>()),
+            vpflip::AllocationStatus::kOverflow);
+  // Good input: kOk and exactly the numbers of allocate().
+  ASSERT_EQ(f.try_allocate(WrenchF(5.0f, 0.1f, -0.05f, 0.04f), f.hover_ct(), out), vpflip::AllocationStatus::kOk);
+  const vpflip::AllocationResultT<float> ref = f.allocate(WrenchF(5.0f, 0.1f, -0.05f, 0.04f), f.hover_ct());
+  EXPECT_EQ(out.ct, ref.ct);
+  EXPECT_EQ(out.applied, ref.applied);
+  // The stateful form keeps its state on a refusal.
+  vpflip::StatefulAllocatorT<float> st(f);
+  const RotorVecF before = st.ct_prev();
+  EXPECT_EQ(st.try_update(WrenchF(nan, 0, 0, 0)), vpflip::AllocationStatus::kNonFiniteInput);
+  EXPECT_EQ(st.ct_prev(), before);
+  EXPECT_FALSE(st.try_reset(RotorVecF::Constant(nan)));
+  EXPECT_EQ(st.try_update(WrenchF(5.0f, 0.1f, 0, 0)), vpflip::AllocationStatus::kOk);
+  EXPECT_EQ(st.ct_prev(), st.last().ct);
+  EXPECT_TRUE(f.valid());
+  EXPECT_TRUE(QuadrotorParams::paper().valid());
+  QuadrotorParams bad = QuadrotorParams::paper();
+  bad.alpha_min = 0.1;
+  EXPECT_FALSE(bad.valid());
+  AllocatorOptions bad_o;
+  bad_o.lambda_min = 0.0;
+  EXPECT_FALSE(bad_o.valid());
+  EXPECT_TRUE(AllocatorOptions{}.valid());
+}
+
+TEST(AllocationFloat, FloatTryAllocateAndTryUpdateDoNotTouchTheHeap) {
+  const vpflip::VariablePitchAllocatorT<float> one(QuadrotorParams::paper());
+  AllocatorOptions o = options(AllocationMode::kConverged);
+  const vpflip::VariablePitchAllocatorT<float> newton(QuadrotorParams::paper(), o);
+  vpflip::StatefulAllocatorT<float> st(one);
+  vpflip::AllocationResultT<float> out;
+  const WrenchF ws[] = {WrenchF(4.6f, 0, 0, 0), WrenchF(5.0f, 0.1f, -0.05f, 0.04f), WrenchF(-4.6f, 0.3f, 0, 0.3f),
+                        WrenchF(100, 1, 1, 1)};
+  int ok = 0;
+  vpflip::support::HeapCounter counter;
+  for (const WrenchF& w : ws) {
+    ok += one.try_allocate(w, one.hover_ct(), out) == vpflip::AllocationStatus::kOk;
+    ok += newton.try_allocate(w, one.hover_ct(), out) == vpflip::AllocationStatus::kOk;
+    ok += st.try_update(w) == vpflip::AllocationStatus::kOk;
+  }
+  const std::size_t n = counter.allocations();
+  EXPECT_EQ(n, 0u);
+  EXPECT_EQ(ok, 12);
 }

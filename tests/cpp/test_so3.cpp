@@ -6,12 +6,15 @@
 #include "error_text.hpp"
 #include "numbers.hpp"
 
+#include <vpflip/support/heap_counter.hpp>
+
 #include <gtest/gtest.h>
 #include <vpflip/errors.hpp>
 #include <vpflip/so3.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <chrono>
+#include <iostream>
 #include <cmath>
 #include <limits>
 #include <ostream>
@@ -442,3 +445,202 @@ TEST(So3BadInput, NonFiniteInputIsRejectedWithItsValue) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------
+// Float against double: the same functions instantiated for float (the flight computer's
+// scalar). The double reference is evaluated at the float inputs (cast back exactly), so the
+// difference is the float arithmetic alone; tolerances are multiples of eps_f = 2^-23.
+// ---------------------------------------------------------------------------------------
+
+namespace {
+
+using Mat3f = vpflip::Mat3T<float>;
+using Vec3f = vpflip::Vec3T<float>;
+constexpr double kEpsF = std::numeric_limits<float>::epsilon();
+
+struct FloatErrors {
+  double exp = 0, log = 0, euler_roundtrip = 0, euler = 0, psi = 0, e_R = 0, e_Omega = 0, lie = 0,
+         lee = 0;
+};
+
+// Rotation vectors at the identity, near it (on both sides of the float series branch 0.2 and
+// the double one 1e-4), at random points, near pi and exactly pi, and rotations at and near
+// the gimbal lock.
+std::vector<Vec3> float_points() {
+  std::mt19937 rng(20261220);
+  std::vector<Vec3> pts{Vec3::Zero()};
+  for (double t : {1e-9, 1e-6, 1e-4, 1e-3, 0.05, 0.1999, 0.2001, 0.5}) pts.push_back(t * random_unit(rng));
+  std::uniform_real_distribution<double> u(0.0, kPi);
+  for (int i = 0; i < 200; ++i) pts.push_back(u(rng) * random_unit(rng));
+  for (double d : {1e-1, 1e-2, 1e-3, 0.0}) {
+    for (int i = 0; i < 3; ++i) pts.push_back((kPi - d) * random_unit(rng));
+  }
+  pts.push_back(Vec3(kPi, 0, 0));
+  return pts;
+}
+
+}  // namespace
+
+TEST(So3Float, FloatAgreesWithDoubleWithinEpsilonMultiplesOnRandomAndEdgePoints) {
+  FloatErrors m;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (const Vec3& w_in : float_points()) {
+    const Vec3f wf = w_in.cast<float>();
+    const Vec3 w = wf.cast<double>();
+    // exp: entries of size 1, a few roundings each.
+    const Mat3f Rf = so3::exp(wf);
+    const Mat3 R = so3::exp(w);
+    m.exp = std::max(m.exp, (Rf.cast<double>() - R).norm());
+    // log at the float rotation (the reference sees the same matrix); at exactly pi the axis
+    // sign is free.
+    const Mat3 Rfd = Rf.cast<double>();
+    const Vec3 vf = so3::log(Rf).cast<double>();
+    const Vec3 v = so3::log(so3::project(Rfd));
+    m.log = std::max(m.log, std::min((vf - v).norm(), (vf + v).norm()));
+    // ZYX Euler angles: the documented property from_euler(to_euler(R)) = R, and the angles
+    // themselves away from the lock.
+    const Vec3f ef = so3::to_euler_zyx(Rf);
+    m.euler_roundtrip = std::max(m.euler_roundtrip, (so3::from_euler_zyx(ef) - Rf).cast<double>().norm());
+    const Vec3 e = so3::to_euler_zyx(so3::project(Rfd));
+    if (std::abs(std::cos(e(1))) > 0.1) m.euler = std::max(m.euler, (ef.cast<double>() - e).norm());
+    // Errors against a second random rotation.
+    const Vec3f wdf = (kPi * Vec3(u(rng), u(rng), u(rng)) / std::sqrt(3.0)).cast<float>();
+    const Mat3f Rdf = so3::exp(wdf);
+    const Mat3 Rd = so3::project(Rdf.cast<double>());
+    const Mat3 Rp = so3::project(Rfd);
+    m.psi = std::max(m.psi, std::abs(double(so3::psi_error(Rf, Rdf)) - so3::psi_error(Rp, Rd)));
+    // e_R's denominator 2 sqrt(tr + 1) = 2 delta (delta the distance to a half turn) amplifies
+    // the round-off of tr by 1/delta^2: compare where delta > 0.1, scaled by delta^2.
+    const double tr1 = (Rd.transpose() * Rp).trace() + 1.0;
+    if (tr1 > 0.01) {
+      const Vec3 d = so3::attitude_error(Rf, Rdf).cast<double>() - so3::attitude_error(Rp, Rd);
+      m.e_R = std::max(m.e_R, d.norm() * tr1);
+    }
+    const Vec3f Of = Vec3(u(rng), u(rng), u(rng)).cast<float>() * 10.0f;
+    const Vec3f Odf = Vec3(u(rng), u(rng), u(rng)).cast<float>() * 10.0f;
+    m.e_Omega = std::max(m.e_Omega, (so3::angular_velocity_error(Rf, Rdf, Of, Odf).cast<double>() -
+                                     so3::angular_velocity_error(Rp, Rd, Of.cast<double>(), Odf.cast<double>()))
+                                        .norm() / 10.0);
+    m.lie = std::max(m.lie, (so3::lie_step(Rf, Of, 1e-3f).cast<double>() -
+                             so3::lie_step(Rp, Of.cast<double>(), 1e-3)).norm());
+    m.lee = std::max(m.lee, (so3::lee_attitude_error(Rf, Rdf).cast<double>() - so3::lee_attitude_error(Rp, Rd)).norm());
+  }
+  std::cout << "[ float-vs-double, units of eps_f ] exp " << m.exp / kEpsF << " log " << m.log / kEpsF
+            << " euler_roundtrip " << m.euler_roundtrip / kEpsF << " euler " << m.euler / kEpsF << " psi "
+            << m.psi / kEpsF << " e_R*(tr+1) " << m.e_R / kEpsF << " e_Omega/|Omega| " << m.e_Omega / kEpsF
+            << " lie_step " << m.lie / kEpsF << " lee_e_R " << m.lee / kEpsF << "\n";
+  EXPECT_LT(m.exp, 8 * kEpsF);
+  EXPECT_LT(m.log, 32 * kEpsF);
+  EXPECT_LT(m.euler_roundtrip, 16 * kEpsF);
+  EXPECT_LT(m.euler, 64 * kEpsF);  // |cos theta| > 0.1 amplifies by up to 10
+  EXPECT_LT(m.psi, 16 * kEpsF);
+  EXPECT_LT(m.e_R, 32 * kEpsF);
+  EXPECT_LT(m.e_Omega, 32 * kEpsF);
+  EXPECT_LT(m.lie, 16 * kEpsF);
+  EXPECT_LT(m.lee, 16 * kEpsF);
+}
+
+TEST(So3Float, FloatEulerRoundTripRestoresRAtAndNearGimbalLock) {
+  double worst = 0.0;
+  for (double off : {0.0, 1e-7, 1e-5, 1e-3}) {
+    for (double t : {kPi / 2 - off, -kPi / 2 + off}) {
+      for (double f : {-2.5, 0.0, 0.7}) {
+        for (double p : {-1.0, 0.0, 3.0}) {
+          const Mat3f R = so3::from_euler_zyx(float(f), float(t), float(p));
+          const Vec3f e = so3::to_euler_zyx(R);
+          worst = std::max(worst, double((so3::from_euler_zyx(e) - R).norm()));
+        }
+      }
+    }
+  }
+  std::cout << "[ float gimbal lock round trip ] " << worst / kEpsF << " eps_f\n";
+  EXPECT_LT(worst, 16 * kEpsF);
+}
+
+TEST(So3Float, FloatLieStepStaysOnSO3OverAHundredThousandSteps) {
+  Mat3f R = Mat3f::Identity();
+  const Vec3f omega(3.0f, -1.0f, 0.5f);
+  for (int i = 0; i < 100000; ++i) R = so3::lie_step(R, omega, 1e-3f);
+  EXPECT_LT(so3::orthogonality_error(R), 8 * kEpsF);
+  EXPECT_LT(std::abs(R.determinant() - 1.0f), 8 * kEpsF);
+  EXPECT_TRUE(so3::is_rotation(R));
+}
+
+TEST(So3Float, FloatRotationToleranceAcceptsRoundOffAndRejectsNonRotations) {
+  std::mt19937 rng(3);
+  double worst = 0.0;
+  for (int i = 0; i < 1000; ++i) {
+    const Mat3f R = (axis_angle(random_unit(rng), 3.0 * i / 1000.0)).cast<float>();
+    worst = std::max(worst, double(so3::orthogonality_error(R)));
+    EXPECT_TRUE(so3::is_rotation(R));
+  }
+  std::cout << "[ float-rounded rotations ] ||R^T R - I|| <= " << worst / kEpsF << " eps_f\n";
+  EXPECT_LT(worst, vpflip::ScalarThresholds<float>::rotation_tolerance / 10);
+  EXPECT_FALSE(so3::is_rotation(Mat3f(1.001f * Mat3f::Identity())));
+  EXPECT_FALSE(so3::is_rotation(Mat3f(Vec3f(1, 1, -1).asDiagonal())));
+  EXPECT_EQ(vpflip::ScalarThresholds<double>::rotation_tolerance, 1e-6);
+}
+
+template <class S>
+void expect_try_forms_refuse_bad_input() {
+  using M = vpflip::Mat3T<S>;
+  using V = vpflip::Vec3T<S>;
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  const M reflection = V(1, 1, -1).asDiagonal();
+  M R;
+  V v;
+  S x;
+  EXPECT_FALSE(so3::try_exp(V(0, nan, 0), R));
+  EXPECT_TRUE(R.array().isNaN().all());
+  EXPECT_FALSE(so3::try_log(reflection, v));
+  EXPECT_TRUE(v.array().isNaN().all());
+  EXPECT_FALSE(so3::try_to_euler_zyx(M(S(2) * M::Identity()), v));
+  EXPECT_FALSE(so3::try_from_euler_zyx<S>(0, std::numeric_limits<S>::infinity(), 0, R));
+  EXPECT_FALSE(so3::try_psi_error(M(M::Identity()), reflection, x));
+  EXPECT_TRUE(std::isnan(x));
+  EXPECT_FALSE(so3::try_attitude_error(M(M::Identity()), M(M::Identity()), S(0), v));
+  EXPECT_FALSE(so3::try_angular_velocity_error(M(M::Identity()), M(M::Identity()), V(nan, 0, 0), V(V::Zero()), v));
+  EXPECT_FALSE(so3::try_lie_step(M(M::Identity()), V(V::Zero()), nan, R));
+  EXPECT_FALSE(so3::try_lie_step(M(M::Identity()), V(std::numeric_limits<S>::max(), 0, 0), S(10), R));
+  EXPECT_FALSE(so3::try_right_jacobian_inverse(V(S(2 * kPi), 0, 0), R));
+  // Good input: true, and the same numbers as the throwing forms.
+  ASSERT_TRUE(so3::try_exp(V(S(0.1), S(2), S(-1)), R));
+  EXPECT_EQ(R, so3::exp(V(S(0.1), S(2), S(-1))));
+  ASSERT_TRUE(so3::try_attitude_error(R, M(M::Identity()), vpflip::ScalarThresholds<S>::e_R_floor, v));
+  EXPECT_EQ(v, so3::attitude_error(R, M(M::Identity())));
+}
+
+TEST(So3Float, TryFormsReturnFalseAndNaNWhereTheThrowingFormsThrow) {
+  expect_try_forms_refuse_bad_input<float>();
+  expect_try_forms_refuse_bad_input<double>();
+  // Each refusal above is an InvalidArgument of the throwing form.
+  EXPECT_THROW(so3::lie_step(Mat3::Identity(), Vec3(std::numeric_limits<double>::max(), 0, 0), 10.0), InvalidArgument);
+  EXPECT_THROW(so3::exp(Vec3f(0, std::numeric_limits<float>::quiet_NaN(), 0)), InvalidArgument);
+  EXPECT_THROW(so3::log(Mat3f(Vec3f(1, 1, -1).asDiagonal())), InvalidArgument);
+}
+
+TEST(So3Float, FloatStepFunctionsDoNotTouchTheHeap) {
+  const Mat3f Rd = so3::exp(Vec3f(0.3f, -0.2f, 2.5f));
+  Mat3f R = Mat3f::Identity();
+  Vec3f acc = Vec3f::Zero();
+  float psi = 0;
+  vpflip::support::HeapCounter counter;
+  for (int i = 0; i < 100; ++i) {
+    Mat3f E, Rn;
+    Vec3f e, eo, eu;
+    so3::try_exp(Vec3f(0.01f * i, 0.1f, -0.2f), E);
+    so3::try_from_euler_zyx<float>(0.1f * i, 0.2f, -0.3f, Rn);
+    so3::try_to_euler_zyx(Rn, eu);
+    so3::try_psi_error(R, Rd, psi);
+    so3::try_attitude_error(R, Rd, vpflip::ScalarThresholds<float>::e_R_floor, e);
+    so3::try_angular_velocity_error(R, Rd, Vec3f(1, 2, 3), Vec3f(0, 0, 1), eo);
+    so3::try_lie_step(R, Vec3f(1, 2, 3), 1e-3f, Rn);
+    R = Rn;
+    acc += e + eo + eu + so3::lee_attitude_error(R, Rd) + so3::thrust_direction_zyx(0.1f, 0.2f, 0.3f);
+    acc(0) += so3::unwrap_angle(eu(0), 3.0f) + psi + (so3::is_rotation(E) ? 1.0f : 0.0f);
+  }
+  const std::size_t n = counter.allocations();
+  EXPECT_EQ(n, 0u);
+  EXPECT_TRUE(acc.allFinite());
+}

@@ -1,48 +1,58 @@
+// Eq. 6 (model/euler.hpp) for S = float and S = double. The double instantiation performs
+// exactly the operations of the double-only code it replaces (bit-identical host results).
 #include <vpflip/constants.hpp>
-#include <vpflip/errors.hpp>
 #include <vpflip/model/euler.hpp>
 #include <vpflip/so3.hpp>
 
+#if VPFLIP_HAS_EXCEPTIONS
+#include <vpflip/errors.hpp>
+#endif
+
 #include <Eigen/LU>
 #include <cmath>
+#include <limits>
 
 namespace vpflip {
 
-Mat3 euler_rate_matrix(const Vec3& euler) {
-  const double sf = std::sin(euler(0)), cf = std::cos(euler(0));
-  const double st = std::sin(euler(1)), ct = std::cos(euler(1));
-  Mat3 W;
-  W << 1.0, 0.0, -st,  //
-      0.0, cf, sf * ct,  //
-      0.0, -sf, cf * ct;
+template <class S>
+Mat3T<S> euler_rate_matrix(const Vec3T<S>& euler) {
+  const S sf = std::sin(euler(0)), cf = std::cos(euler(0));
+  const S st = std::sin(euler(1)), ct = std::cos(euler(1));
+  Mat3T<S> W;
+  W << S(1.0), S(0.0), -st,  //
+      S(0.0), cf, sf * ct,  //
+      S(0.0), -sf, cf * ct;
   return W;
 }
 
-Mat3 euler_rate_matrix_dot(const Vec3& euler, const Vec3& euler_rate) {
-  const double sf = std::sin(euler(0)), cf = std::cos(euler(0));
-  const double st = std::sin(euler(1)), ct = std::cos(euler(1));
-  const double df = euler_rate(0), dt = euler_rate(1);
-  Mat3 Wd;
-  Wd << 0.0, 0.0, -ct * dt,  //
-      0.0, -sf * df, cf * ct * df - sf * st * dt,  //
-      0.0, -cf * df, -sf * ct * df - cf * st * dt;
+template <class S>
+Mat3T<S> euler_rate_matrix_dot(const Vec3T<S>& euler, const Vec3T<S>& euler_rate) {
+  const S sf = std::sin(euler(0)), cf = std::cos(euler(0));
+  const S st = std::sin(euler(1)), ct = std::cos(euler(1));
+  const S df = euler_rate(0), dt = euler_rate(1);
+  Mat3T<S> Wd;
+  Wd << S(0.0), S(0.0), -ct * dt,  //
+      S(0.0), -sf * df, cf * ct * df - sf * st * dt,  //
+      S(0.0), -cf * df, -sf * ct * df - cf * st * dt;
   return Wd;
 }
 
-Mat3 euler_inertia_matrix(const Vec3& inertia, const Vec3& euler) {
-  const Mat3 W = euler_rate_matrix(euler);
+template <class S>
+Mat3T<S> euler_inertia_matrix(const Vec3T<S>& inertia, const Vec3T<S>& euler) {
+  const Mat3T<S> W = euler_rate_matrix(euler);
   return W.transpose() * inertia.asDiagonal() * W;
 }
 
-Mat3 coriolis_matrix(const Vec3& inertia, const Vec3& euler, const Vec3& euler_rate) {
+template <class S>
+Mat3T<S> coriolis_matrix(const Vec3T<S>& inertia, const Vec3T<S>& euler, const Vec3T<S>& euler_rate) {
   // Luukkonen (2011), eq. (after 2.16): C(eta, etadot) for J = W^T I W, ZYX angles.
-  const double Ixx = inertia(0), Iyy = inertia(1), Izz = inertia(2);
-  const double sf = std::sin(euler(0)), cf = std::cos(euler(0));
-  const double st = std::sin(euler(1)), ct = std::cos(euler(1));
-  const double df = euler_rate(0), dt = euler_rate(1), dp = euler_rate(2);
-  const double sf2 = sf * sf, cf2 = cf * cf, ct2 = ct * ct;
-  Mat3 C;
-  C(0, 0) = 0.0;
+  const S Ixx = inertia(0), Iyy = inertia(1), Izz = inertia(2);
+  const S sf = std::sin(euler(0)), cf = std::cos(euler(0));
+  const S st = std::sin(euler(1)), ct = std::cos(euler(1));
+  const S df = euler_rate(0), dt = euler_rate(1), dp = euler_rate(2);
+  const S sf2 = sf * sf, cf2 = cf * cf, ct2 = ct * ct;
+  Mat3T<S> C;
+  C(0, 0) = S(0.0);
   C(0, 1) = (Iyy - Izz) * (dt * cf * sf + dp * sf2 * ct) + (Izz - Iyy) * dp * cf2 * ct - Ixx * dp * ct;
   C(0, 2) = (Izz - Iyy) * dp * cf * sf * ct2;
   C(1, 0) = (Izz - Iyy) * (dt * cf * sf + dp * sf2 * ct) + (Iyy - Izz) * dp * cf2 * ct + Ixx * dp * ct;
@@ -56,66 +66,127 @@ Mat3 coriolis_matrix(const Vec3& inertia, const Vec3& euler, const Vec3& euler_r
   return C;
 }
 
-bool euler_singular(const Vec3& euler) {
-  return !(std::abs(std::cos(euler(1))) >= kEulerSingularityCos);
+template <class S>
+bool euler_singular(const Vec3T<S>& euler) {
+  return !(std::abs(std::cos(euler(1))) >= ScalarThresholds<S>::euler_singularity_cos);
 }
 
-Vec3 generalized_torque_from_body(const Vec3& euler, const Vec3& tau_body) {
+template <class S>
+Vec3T<S> generalized_torque_from_body(const Vec3T<S>& euler, const Vec3T<S>& tau_body) {
   // Power balance: tau_body . Omega = tau_body . (W xi2dot) = (W^T tau_body) . xi2dot.
   return euler_rate_matrix(euler).transpose() * tau_body;
 }
 
 namespace {
 
-/// J^-1 b for J = W^T I W, solved as W^-1 I^-1 W^-T b (W is singular only at cos theta = 0).
-Vec3 solve_euler_inertia(const Vec3& inertia, const Vec3& euler, const Vec3& b) {
-  if (euler_singular(euler)) {
-    throw InvalidArgument(
-        "J(xi2) is singular at theta = " + detail::format_value(euler(1)) + " rad (|cos theta| < " +
-        detail::format_value(kEulerSingularityCos) +
-        "): the Euler-angle model of eq. 6 cannot be evaluated there");
-  }
-  const Mat3 W = euler_rate_matrix(euler);
-  const Eigen::PartialPivLU<Mat3> lu(W);
-  const Vec3 y = lu.transpose().solve(b);                  // W^T y = b
-  const Vec3 z = y.cwiseQuotient(inertia);                 // I z = y
-  return lu.solve(z);                                      // W w = z
+/// J^-1 b for J = W^T I W, solved as W^-1 I^-1 W^-T b (W is singular only at cos theta = 0);
+/// the caller has checked euler_singular().
+template <class S>
+Vec3T<S> solve_euler_inertia(const Vec3T<S>& inertia, const Vec3T<S>& euler, const Vec3T<S>& b) {
+  const Mat3T<S> W = euler_rate_matrix(euler);
+  const Eigen::PartialPivLU<Mat3T<S>> lu(W);
+  const Vec3T<S> y = lu.transpose().solve(b);  // W^T y = b
+  const Vec3T<S> z = y.cwiseQuotient(inertia);  // I z = y
+  return lu.solve(z);                           // W w = z
 }
 
 }  // namespace
 
-EulerModel::EulerModel(const QuadrotorParams& params) : params_(params) { params_.validate(); }
+template <class S>
+EulerModelT<S>::EulerModelT(const QuadrotorParams& params) : params_(params) {
+#if VPFLIP_HAS_EXCEPTIONS
+  params_.validate();
+#else
+  valid_ = params_.valid();
+#endif
+  mass_ = S(params_.mass);
+  gravity_ = S(params_.gravity);
+  drag_ = params_.drag.cast<S>();
+  inertia_ = params_.inertia.cast<S>();
+}
 
-Vec3 EulerModel::translational_acceleration(const Vec3& thrust_dir, double thrust,
-                                            const Vec3& velocity) const {
+template <class S>
+Vec3T<S> EulerModelT<S>::translational_acceleration(const Vec3T<S>& thrust_dir, S thrust,
+                                                    const Vec3T<S>& velocity) const {
   // eqs. 3 and 6: xi1ddot = (R3 T - m g e3 - D xi1dot) / m
-  Vec3 a = (thrust / params_.mass) * thrust_dir - params_.drag.cwiseProduct(velocity) / params_.mass;
-  a.z() -= params_.gravity;
+  Vec3T<S> a = (thrust / mass_) * thrust_dir - drag_.cwiseProduct(velocity) / mass_;
+  a.z() -= gravity_;
   return a;
 }
 
-Vec3 EulerModel::euler_acceleration(const Vec3& euler, const Vec3& euler_rate, const Vec3& tau) const {
+template <class S>
+bool EulerModelT<S>::try_euler_acceleration(const Vec3T<S>& euler, const Vec3T<S>& euler_rate,
+                                            const Vec3T<S>& tau, Vec3T<S>& acc) const noexcept {
   // eqs. 4 and 6: xi2ddot = J^-1 (tau - C xi2dot)
-  const Mat3 C = coriolis_matrix(params_.inertia, euler, euler_rate);
-  return solve_euler_inertia(params_.inertia, euler, tau - C * euler_rate);
+  const Mat3T<S> C = coriolis_matrix(inertia_, euler, euler_rate);
+  if (euler_singular(euler)) {
+    acc.setConstant(std::numeric_limits<S>::quiet_NaN());
+    return false;
+  }
+  acc = solve_euler_inertia(inertia_, euler, Vec3T<S>(tau - C * euler_rate));
+  return true;
 }
 
-void EulerModel::rhs(const State& x, const Wrench& u, State& xdot) const {
+template <class S>
+bool EulerModelT<S>::try_rhs(const StateT<S>& x, const WrenchT<S>& u, StateT<S>& xdot) const noexcept {
+  if (!valid_ || !x.allFinite() || !u.allFinite()) {
+    xdot.setConstant(std::numeric_limits<S>::quiet_NaN());
+    return false;
+  }
+  const Vec3T<S> euler = x.template segment<3>(kEuler);
+  const Vec3T<S> euler_rate = x.template segment<3>(kEulerRate);
+  const Vec3T<S> dir = so3::thrust_direction_zyx(euler(0), euler(1), euler(2));
+  xdot.template segment<3>(kPosition) = x.template segment<3>(kVelocity);
+  xdot.template segment<3>(kEuler) = euler_rate;
+  xdot.template segment<3>(kVelocity) =
+      translational_acceleration(dir, u(kThrust), Vec3T<S>(x.template segment<3>(kVelocity)));
+  Vec3T<S> acc;
+  const bool ok = try_euler_acceleration(euler, euler_rate, Vec3T<S>(u.template segment<3>(kTauPhi)), acc);
+  xdot.template segment<3>(kEulerRate) = acc;
+  if (!ok) xdot.setConstant(std::numeric_limits<S>::quiet_NaN());
+  return ok;
+}
+
+#if VPFLIP_HAS_EXCEPTIONS
+template <class S>
+Vec3T<S> EulerModelT<S>::euler_acceleration(const Vec3T<S>& euler, const Vec3T<S>& euler_rate,
+                                            const Vec3T<S>& tau) const {
+  Vec3T<S> acc;
+  if (!try_euler_acceleration(euler, euler_rate, tau, acc)) {
+    throw InvalidArgument(
+        "J(xi2) is singular at theta = " + detail::format_value(euler(1)) + " rad (|cos theta| < " +
+        detail::format_value(ScalarThresholds<S>::euler_singularity_cos) +
+        "): the Euler-angle model of eq. 6 cannot be evaluated there");
+  }
+  return acc;
+}
+
+template <class S>
+void EulerModelT<S>::rhs(const StateT<S>& x, const WrenchT<S>& u, StateT<S>& xdot) const {
   require_finite("state x", x);
   require_finite("wrench u", u);
-  const Vec3 euler = x.segment<3>(kEuler);
-  const Vec3 euler_rate = x.segment<3>(kEulerRate);
-  const Vec3 dir = so3::thrust_direction_zyx(euler(0), euler(1), euler(2));
-  xdot.segment<3>(kPosition) = x.segment<3>(kVelocity);
-  xdot.segment<3>(kEuler) = euler_rate;
-  xdot.segment<3>(kVelocity) = translational_acceleration(dir, u(kThrust), x.segment<3>(kVelocity));
-  xdot.segment<3>(kEulerRate) = euler_acceleration(euler, euler_rate, u.segment<3>(kTauPhi));
+  if (!try_rhs(x, u, xdot)) euler_acceleration(x.template segment<3>(kEuler), x.template segment<3>(kEulerRate),
+                                               u.template segment<3>(kTauPhi));  // throws
 }
 
-State EulerModel::rhs(const State& x, const Wrench& u) const {
-  State xdot;
+template <class S>
+StateT<S> EulerModelT<S>::rhs(const StateT<S>& x, const WrenchT<S>& u) const {
+  StateT<S> xdot;
   rhs(x, u, xdot);
   return xdot;
 }
+#endif
+
+#define VPFLIP_EULER_INSTANTIATE(S)                                                             \
+  template Mat3T<S> euler_rate_matrix<S>(const Vec3T<S>&);                                      \
+  template Mat3T<S> euler_rate_matrix_dot<S>(const Vec3T<S>&, const Vec3T<S>&);                 \
+  template Mat3T<S> euler_inertia_matrix<S>(const Vec3T<S>&, const Vec3T<S>&);                  \
+  template Mat3T<S> coriolis_matrix<S>(const Vec3T<S>&, const Vec3T<S>&, const Vec3T<S>&);      \
+  template bool euler_singular<S>(const Vec3T<S>&);                                             \
+  template Vec3T<S> generalized_torque_from_body<S>(const Vec3T<S>&, const Vec3T<S>&);          \
+  template class EulerModelT<S>;
+VPFLIP_EULER_INSTANTIATE(float)
+VPFLIP_EULER_INSTANTIATE(double)
+#undef VPFLIP_EULER_INSTANTIATE
 
 }  // namespace vpflip
