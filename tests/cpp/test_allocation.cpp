@@ -1,4 +1,6 @@
 // Tests of the variable-pitch allocation (allocation.hpp, paper eqs. 8-21).
+#include "numbers.hpp"
+
 #include <vpflip/support/heap_counter.hpp>
 
 #include <gtest/gtest.h>
@@ -566,7 +568,7 @@ namespace {
 
 using WrenchF = vpflip::WrenchT<float>;
 using RotorVecF = vpflip::RotorVecT<float>;
-constexpr double kEpsF = std::numeric_limits<float>::epsilon();
+using vpflip::test_support::kEpsF;
 
 /// The wrenches of the paper's runs: hover, climb, roll and pitch torques, the inverted part of
 /// a flip (negative thrust, reversed blades), yaw, and saturating commands on either side.

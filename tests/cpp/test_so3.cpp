@@ -28,6 +28,7 @@ using vpflip::Mat3;
 using vpflip::Vec3;
 
 using vpflip::test_support::error_of;
+using vpflip::test_support::kEpsF;
 using vpflip::test_support::kPi;
 
 namespace {
@@ -456,7 +457,6 @@ namespace {
 
 using Mat3f = vpflip::Mat3T<float>;
 using Vec3f = vpflip::Vec3T<float>;
-constexpr double kEpsF = std::numeric_limits<float>::epsilon();
 
 struct FloatErrors {
   double exp = 0, log = 0, euler_roundtrip = 0, euler = 0, psi = 0, e_R = 0, e_Omega = 0, lie = 0,

@@ -58,8 +58,9 @@ struct ScalarThresholds<float> {
   /// The double value 1e-14 is ~45 eps_d, about 100 times the round-off of R's entries; the
   /// same margin in float is ~45 eps_f ~ 5e-6, rounded up to 1e-5.
   static constexpr float gimbal_lock_cos = 1e-5f;
-  /// J^-1 amplifies relative errors by ~1/cos^2 theta... the double value 1e-9 leaves ~7 of 16
-  /// digits (eps_d / 1e-9); 1e-4 leaves ~3 of float's 7 (eps_f / 1e-4 ~ 1e-3).
+  /// cond(W(xi2)) ~ 1 / |cos theta|: the double value 1e-9 leaves J^-1 ~7 of its 16 digits
+  /// (eps_d * 1e9 ~ 1e-7); 1e-4 leaves ~3 of float's 7 (eps_f * 1e4 ~ 1e-3), where 1e-9 would
+  /// leave none (in float cos(pi/2) itself rounds to -4.4e-8).
   static constexpr float euler_singularity_cos = 1e-4f;
   /// e_R's denominator 2 sqrt(tr + 1) = 2 delta, delta the distance to a half turn. In float
   /// tr + 1 carries ~2 eps_f of round-off, i.e. delta is noise below sqrt(2 eps_f) ~ 5e-4 rad.

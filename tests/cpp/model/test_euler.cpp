@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -256,3 +257,76 @@ TEST(ModelEuler, TorqueFreeEulerModelConservesEnergyAndMomentum) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------
+// Float against double (the flight computer's scalar): the double reference at the float
+// inputs; errors relative to the size of each block, in units of eps_f. Away from the Euler
+// singularity (|theta| <= 1.2, cos theta >= 0.36) J(xi2) = W^T I W has condition number below
+// ~20, so a few hundred eps_f bounds the float error of J^-1 (tau - C xi2dot).
+// ---------------------------------------------------------------------------------------
+
+namespace {
+
+template <class S>
+StateT<S> random_state(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  State x;
+  for (int i = 0; i < kStateDim; ++i) x(i) = 3.0 * u(rng);
+  x(kPhi) = M_PI * u(rng);
+  x(kTheta) = 1.2 * u(rng);
+  x(kPsi) = M_PI * u(rng);
+  return x.cast<S>();
+}
+
+}  // namespace
+
+TEST(ModelEulerFloat, FloatRhsAndMatricesAgreeWithDoubleAwayFromTheSingularity) {
+  const auto p = QuadrotorParams::paper();
+  const EulerModelT<float> mf(p);
+  const EulerModel md(p);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst_rhs = 0, worst_mat = 0;
+  for (int k = 0; k < 500; ++k) {
+    const StateT<float> xf = random_state<float>(rng);
+    const WrenchT<float> uf = Wrench(10.0 * u(rng), 0.5 * u(rng), 0.5 * u(rng), 0.1 * u(rng)).cast<float>();
+    StateT<float> df;
+    ASSERT_TRUE(mf.try_rhs(xf, uf, df));
+    const State dd = md.rhs(xf.cast<double>(), uf.cast<double>());
+    worst_rhs = std::max(worst_rhs, float_block_error(df, dd));
+    const Vec3T<float> ef = xf.segment<3>(kEuler), rf = xf.segment<3>(kEulerRate);
+    const Vec3T<float> If = p.inertia.cast<float>();
+    const Vec3 e = ef.cast<double>(), r = rf.cast<double>(), I = If.cast<double>();
+    worst_mat = std::max(worst_mat, (euler_rate_matrix(ef).cast<double>() - euler_rate_matrix(e)).norm());
+    worst_mat = std::max(worst_mat, (euler_rate_matrix_dot(ef, rf).cast<double>() - euler_rate_matrix_dot(e, r)).norm() /
+                                        std::max(1.0, r.norm()));
+    worst_mat = std::max(worst_mat, (euler_inertia_matrix(If, ef).cast<double>() - euler_inertia_matrix(I, e)).norm() /
+                                        I.maxCoeff());
+    worst_mat = std::max(worst_mat, (coriolis_matrix(If, ef, rf).cast<double>() - coriolis_matrix(I, e, r)).norm() /
+                                        (I.maxCoeff() * std::max(1.0, r.norm())));
+  }
+  std::printf("[ float-vs-double Euler model, eps_f ] rhs %.1f  W, Wdot, J, C %.1f\n",
+              worst_rhs / std::numeric_limits<float>::epsilon(), worst_mat / std::numeric_limits<float>::epsilon());
+  EXPECT_LT(worst_rhs, 256 * std::numeric_limits<float>::epsilon());
+  EXPECT_LT(worst_mat, 32 * std::numeric_limits<float>::epsilon());
+}
+
+TEST(ModelEulerFloat, TryRhsRefusesTheSingularityAndNonFiniteInputWithoutThrowing) {
+  const EulerModelT<float> mf(QuadrotorParams::paper());
+  StateT<float> x = StateT<float>::Zero(), xdot;
+  x(kTheta) = float(M_PI / 2);  // cos theta ~ -4e-8 in float: below the float threshold 1e-4
+  EXPECT_TRUE(euler_singular(Vec3T<float>(x.segment<3>(kEuler))));
+  EXPECT_FALSE(mf.try_rhs(x, WrenchT<float>(4.6f, 0, 0, 0), xdot));
+  EXPECT_TRUE(xdot.array().isNaN().all());
+  x(kTheta) = 0.0f;
+  x(kDX) = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(mf.try_rhs(x, WrenchT<float>(4.6f, 0, 0, 0), xdot));
+  x(kDX) = 0.0f;
+  EXPECT_TRUE(mf.try_rhs(x, WrenchT<float>(4.6f, 0, 0, 0), xdot));
+  // Double: the throwing form throws where the try form refuses.
+  State xd = State::Zero();
+  xd(kTheta) = M_PI / 2;
+  State dd;
+  EXPECT_FALSE(EulerModel(QuadrotorParams::paper()).try_rhs(xd, Wrench(4.6, 0, 0, 0), dd));
+  EXPECT_THROW(EulerModel(QuadrotorParams::paper()).rhs(xd, Wrench(4.6, 0, 0, 0)), InvalidArgument);
+}

@@ -2,12 +2,17 @@
 // Shared fixtures in support/model_fixtures.hpp.
 #include "model_fixtures.hpp"
 
+#include <vpflip/support/heap_counter.hpp>
+
 #include <gtest/gtest.h>
 #include <vpflip/model/euler.hpp>
 #include <vpflip/model/paper_so3.hpp>
 #include <vpflip/so3.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
 #include <random>
 
 using namespace vpflip;
@@ -48,3 +53,53 @@ TEST(ModelPaperSO3, RdotIsRHatOfEulerRatesAndThrustFollowsR) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------
+// Float (the embedded image's plant): eq. 7 in float against double at the float inputs,
+// relative to each block, away from the Euler singularity; and no heap.
+// ---------------------------------------------------------------------------------------
+
+TEST(ModelPaperSO3Float, FloatRhsAgreesWithDoubleAndDoesNotTouchTheHeap) {
+  const auto p = QuadrotorParams::paper();
+  const PaperSO3ModelT<float> mf(p);
+  const PaperSO3Model md(p);
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0, worst_R = 0;
+  for (int k = 0; k < 300; ++k) {
+    SO3ModelStateT<float> sf;
+    for (int i = 0; i < kStateDim; ++i) sf.x(i) = float(3.0 * u(rng));
+    sf.x(kTheta) = float(1.2 * u(rng));
+    sf.R = so3::exp(Vec3(M_PI * u(rng), M_PI * u(rng), M_PI * u(rng)).cast<float>() / std::sqrt(3.0f));
+    const WrenchT<float> wf = Wrench(10.0 * u(rng), 0.5 * u(rng), 0.5 * u(rng), 0.1 * u(rng)).cast<float>();
+    StateT<float> df;
+    Mat3T<float> Rdf;
+    ASSERT_TRUE(mf.try_rhs(sf, wf, df, Rdf));
+    const SO3ModelState sd{sf.x.cast<double>(), sf.R.cast<double>()};
+    State dd;
+    Mat3 Rdd;
+    md.rhs(sd, wf.cast<double>(), dd, Rdd);
+    worst = std::max(worst, float_block_error(df, dd));
+    worst_R = std::max(worst_R, (Rdf.cast<double>() - Rdd).norm() / std::max(1.0, Rdd.norm()));
+  }
+  const double eps = std::numeric_limits<float>::epsilon();
+  std::printf("[ float-vs-double eq. 7, eps_f ] xdot %.1f  Rdot %.1f\n", worst / eps, worst_R / eps);
+  EXPECT_LT(worst, 256 * eps);
+  EXPECT_LT(worst_R, 8 * eps);
+
+  SO3ModelStateT<float> s;
+  s.x(kTheta) = 0.3f;
+  StateT<float> d;
+  Mat3T<float> Rd;
+  bool ok = true;
+  vpflip::support::HeapCounter counter;
+  for (int i = 0; i < 100; ++i) {
+    s.x(kDPhi) = 0.01f * float(i);
+    ok = ok && mf.try_rhs(s, WrenchT<float>(4.6f, 0.1f, 0, 0), d, Rd);
+  }
+  const std::size_t n = counter.allocations();
+  EXPECT_EQ(n, 0u);
+  EXPECT_TRUE(ok);
+  s.R(0, 0) = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(mf.try_rhs(s, WrenchT<float>(4.6f, 0, 0, 0), d));
+}

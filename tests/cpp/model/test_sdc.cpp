@@ -8,6 +8,9 @@
 #include <vpflip/so3.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
 #include <random>
 
 using namespace vpflip;
@@ -77,3 +80,26 @@ TEST(ModelSdc, TranslationSdcReadingsGiveDocumentedBlocks) {
 }
 
 }  // namespace
+
+// Float against double: eq. 23's pair in float at the float state, relative to the size of
+// each block (J^-1 C and J^-1 have condition-number growth below ~20 for |theta| <= 1.2).
+TEST(SdcFloat, FloatAttitudeSdcAgreesWithDoubleAndRefusesTheSingularity) {
+  const auto p = QuadrotorParams::paper();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0;
+  for (int k = 0; k < 500; ++k) {
+    const Vec3T<float> e = Vec3(M_PI * u(rng), 1.2 * u(rng), M_PI * u(rng)).cast<float>();
+    const Vec3T<float> r = Vec3(5 * u(rng), 5 * u(rng), 5 * u(rng)).cast<float>();
+    SDCPairT<float> f;
+    ASSERT_TRUE(try_attitude_sdc(p, e, r, f));
+    const SDCPair d = attitude_sdc(p, e.cast<double>(), r.cast<double>());
+    worst = std::max(worst, (f.A.cast<double>() - d.A).norm() / d.A.norm());
+    worst = std::max(worst, (f.B.cast<double>() - d.B).norm() / d.B.norm());
+  }
+  std::printf("[ float-vs-double eq. 23 SDC, eps_f ] %.1f\n", worst / std::numeric_limits<float>::epsilon());
+  EXPECT_LT(worst, 256 * std::numeric_limits<float>::epsilon());
+  SDCPairT<float> f;
+  EXPECT_FALSE(try_attitude_sdc(p, Vec3T<float>(0, float(M_PI / 2), 0), Vec3T<float>(Vec3T<float>::Zero()), f));
+  EXPECT_TRUE(f.A.array().isNaN().all());
+}

@@ -13,6 +13,7 @@
 #include <vpflip/so3.hpp>
 #include <vpflip/types.hpp>
 
+#include <algorithm>
 #include <functional>
 #include <random>
 
@@ -87,6 +88,17 @@ inline State make_state(const Vec3& pos, const Vec3& q, const Vec3& v, const Vec
   State x;
   x << pos, q, v, qd;
   return x;
+}
+
+/// The largest difference of a float state derivative from the double one, each 3-block
+/// (velocity, Euler rate, acceleration, Euler acceleration) relative to max(|block|, 1).
+inline double float_block_error(const StateT<float>& f, const State& d) {
+  double worst = 0.0;
+  for (int b = 0; b < 4; ++b) {
+    const double scale = std::max(d.segment<3>(3 * b).norm(), 1.0);
+    worst = std::max(worst, (f.segment<3>(3 * b).cast<double>() - d.segment<3>(3 * b)).norm() / scale);
+  }
+  return worst;
 }
 
 }  // namespace vpflip::test_support

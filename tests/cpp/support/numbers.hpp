@@ -7,5 +7,7 @@ namespace vpflip::test_support {
 
 inline constexpr double kPi = 3.14159265358979323846;
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// eps_f = 2^-23, the unit of the float-against-double tolerances.
+inline constexpr double kEpsF = std::numeric_limits<float>::epsilon();
 
 }  // namespace vpflip::test_support
