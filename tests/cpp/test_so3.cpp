@@ -509,10 +509,12 @@ TEST(So3Float, FloatAgreesWithDoubleWithinEpsilonMultiplesOnRandomAndEdgePoints)
     const Mat3f Rdf = so3::exp(wdf);
     const Mat3 Rd = so3::project(Rdf.cast<double>());
     const Mat3 Rp = so3::project(Rfd);
-    m.psi = std::max(m.psi, std::abs(double(so3::psi_error(Rf, Rdf)) - so3::psi_error(Rp, Rd)));
-    // e_R's denominator 2 sqrt(tr + 1) = 2 delta (delta the distance to a half turn) amplifies
-    // the round-off of tr by 1/delta^2: compare where delta > 0.1, scaled by delta^2.
+    // Psi = 2 - sqrt(tr + 1) amplifies the round-off of tr by 1 / (2 sqrt(tr + 1)) near a half
+    // turn, and e_R's denominator 2 sqrt(tr + 1) = 2 delta (delta the distance to a half turn)
+    // by 1/delta^2: Psi's error is scaled by sqrt(tr + 1), e_R's by tr + 1 (where delta > 0.1).
     const double tr1 = (Rd.transpose() * Rp).trace() + 1.0;
+    m.psi = std::max(m.psi, std::abs(double(so3::psi_error(Rf, Rdf)) - so3::psi_error(Rp, Rd)) *
+                                std::sqrt(std::max(tr1, 0.0)));
     if (tr1 > 0.01) {
       const Vec3 d = so3::attitude_error(Rf, Rdf).cast<double>() - so3::attitude_error(Rp, Rd);
       m.e_R = std::max(m.e_R, d.norm() * tr1);
@@ -527,7 +529,7 @@ TEST(So3Float, FloatAgreesWithDoubleWithinEpsilonMultiplesOnRandomAndEdgePoints)
     m.lee = std::max(m.lee, (so3::lee_attitude_error(Rf, Rdf).cast<double>() - so3::lee_attitude_error(Rp, Rd)).norm());
   }
   std::cout << "[ float-vs-double, units of eps_f ] exp " << m.exp / kEpsF << " log " << m.log / kEpsF
-            << " euler_roundtrip " << m.euler_roundtrip / kEpsF << " euler " << m.euler / kEpsF << " psi "
+            << " euler_roundtrip " << m.euler_roundtrip / kEpsF << " euler " << m.euler / kEpsF << " psi*sqrt(tr+1) "
             << m.psi / kEpsF << " e_R*(tr+1) " << m.e_R / kEpsF << " e_Omega/|Omega| " << m.e_Omega / kEpsF
             << " lie_step " << m.lie / kEpsF << " lee_e_R " << m.lee / kEpsF << "\n";
   EXPECT_LT(m.exp, 8 * kEpsF);

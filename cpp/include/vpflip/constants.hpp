@@ -55,9 +55,11 @@ struct ScalarThresholds<float> {
   /// 1e-6 would be within a factor 1.2 of it. 1e-4 (~840 eps_f) keeps the double value's role,
   /// never tripping on round-off and always on a matrix that is not a rotation.
   static constexpr float rotation_tolerance = 1e-4f;
-  /// The double value 1e-14 is ~45 eps_d, about 100 times the round-off of R's entries; the
-  /// same margin in float is ~45 eps_f ~ 5e-6, rounded up to 1e-5.
-  static constexpr float gimbal_lock_cos = 1e-5f;
+  /// Below the threshold psi is set to 0, which moves R by up to |cos theta|: the threshold is
+  /// the round trip's error there (the double 1e-14 ~ 45 eps_d). Above it atan2 of first-column
+  /// entries at round-off level still gives a consistent psi (the error is cos theta times
+  /// psi's), so the threshold can sit at round-off: 1e-6 ~ 8 eps_f (1e-5 gave 84 eps_f).
+  static constexpr float gimbal_lock_cos = 1e-6f;
   /// cond(W(xi2)) ~ 1 / |cos theta|: the double value 1e-9 leaves J^-1 ~7 of its 16 digits
   /// (eps_d * 1e9 ~ 1e-7); 1e-4 leaves ~3 of float's 7 (eps_f * 1e4 ~ 1e-3), where 1e-9 would
   /// leave none (in float cos(pi/2) itself rounds to -4.4e-8).
