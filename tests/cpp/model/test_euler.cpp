@@ -265,31 +265,15 @@ TEST(ModelEuler, TorqueFreeEulerModelConservesEnergyAndMomentum) {
 // ~20, so a few hundred eps_f bounds the float error of J^-1 (tau - C xi2dot).
 // ---------------------------------------------------------------------------------------
 
-namespace {
-
-template <class S>
-StateT<S> random_state(std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  State x;
-  for (int i = 0; i < kStateDim; ++i) x(i) = 3.0 * u(rng);
-  x(kPhi) = M_PI * u(rng);
-  x(kTheta) = 1.2 * u(rng);
-  x(kPsi) = M_PI * u(rng);
-  return x.cast<S>();
-}
-
-}  // namespace
-
 TEST(ModelEulerFloat, FloatRhsAndMatricesAgreeWithDoubleAwayFromTheSingularity) {
   const auto p = QuadrotorParams::paper();
   const EulerModelT<float> mf(p);
   const EulerModel md(p);
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
   double worst_rhs = 0, worst_mat = 0;
   for (int k = 0; k < 500; ++k) {
-    const StateT<float> xf = random_state<float>(rng);
-    const WrenchT<float> uf = Wrench(10.0 * u(rng), 0.5 * u(rng), 0.5 * u(rng), 0.1 * u(rng)).cast<float>();
+    const StateT<float> xf = random_state_in<float>(rng);
+    const WrenchT<float> uf = random_wrench_in<float>(rng);
     StateT<float> df;
     ASSERT_TRUE(mf.try_rhs(xf, uf, df));
     const State dd = md.rhs(xf.cast<double>(), uf.cast<double>());

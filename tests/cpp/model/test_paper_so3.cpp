@@ -68,10 +68,9 @@ TEST(ModelPaperSO3Float, FloatRhsAgreesWithDoubleAndDoesNotTouchTheHeap) {
   double worst = 0, worst_R = 0;
   for (int k = 0; k < 300; ++k) {
     SO3ModelStateT<float> sf;
-    for (int i = 0; i < kStateDim; ++i) sf.x(i) = float(3.0 * u(rng));
-    sf.x(kTheta) = float(1.2 * u(rng));
+    sf.x = random_state_in<float>(rng);
     sf.R = so3::exp(Vec3(M_PI * u(rng), M_PI * u(rng), M_PI * u(rng)).cast<float>() / std::sqrt(3.0f));
-    const WrenchT<float> wf = Wrench(10.0 * u(rng), 0.5 * u(rng), 0.5 * u(rng), 0.1 * u(rng)).cast<float>();
+    const WrenchT<float> wf = random_wrench_in<float>(rng);
     StateT<float> df;
     Mat3T<float> Rdf;
     ASSERT_TRUE(mf.try_rhs(sf, wf, df, Rdf));

@@ -90,6 +90,26 @@ inline State make_state(const Vec3& pos, const Vec3& q, const Vec3& v, const Vec
   return x;
 }
 
+/// A random state of eq. 5 in S: positions, velocities and rates in [-3, 3], phi and psi in
+/// [-pi, pi], |theta| <= 1.2 (cos theta >= 0.36, away from the Euler singularity).
+template <class S>
+StateT<S> random_state_in(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  State x;
+  for (int i = 0; i < kStateDim; ++i) x(i) = 3.0 * u(rng);
+  x(kPhi) = kPi * u(rng);
+  x(kTheta) = 1.2 * u(rng);
+  x(kPsi) = kPi * u(rng);
+  return x.cast<S>();
+}
+
+/// A random wrench in S: |T| <= 10 N, |tau_phi|, |tau_theta| <= 0.5 N m, |tau_psi| <= 0.1 N m.
+template <class S>
+WrenchT<S> random_wrench_in(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  return Wrench(10.0 * u(rng), 0.5 * u(rng), 0.5 * u(rng), 0.1 * u(rng)).cast<S>();
+}
+
 /// The largest difference of a float state derivative from the double one, each 3-block
 /// (velocity, Euler rate, acceleration, Euler acceleration) relative to max(|block|, 1).
 inline double float_block_error(const StateT<float>& f, const State& d) {
