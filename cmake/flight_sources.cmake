@@ -4,6 +4,13 @@
 # joins the list once it builds there. The rest of vpflip::control still throws from its
 # constructors and is host-only until then.
 set(VPFLIP_FLIGHT_NOEXCEPT_SOURCES
+  config_error.cpp
+  params.cpp
+  so3.cpp
+  allocation.cpp
+  model/euler.cpp
+  model/sdc.cpp
+  model/paper_so3.cpp
   linalg/dense_lu.cpp
   riccati/lyapunov_kron.cpp
   riccati/care_solver.cpp

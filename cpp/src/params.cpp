@@ -1,3 +1,4 @@
+#include <vpflip/constants.hpp>
 #include <vpflip/params.hpp>
 
 #if VPFLIP_HAS_EXCEPTIONS
@@ -76,12 +77,12 @@ void QuadrotorParams::validate() const {
 
 double QuadrotorParams::thrust_scale() const {
   // eq. 8: K = rho pi R^4 omega_ss^2
-  return air_density * M_PI * std::pow(rotor_radius, 4) * omega_ss * omega_ss;
+  return air_density * kPi * std::pow(rotor_radius, 4) * omega_ss * omega_ss;
 }
 
 double QuadrotorParams::solidity() const {
   // eq. 21: sigma = N_b c / (pi R)
-  return num_blades * chord / (M_PI * rotor_radius);
+  return num_blades * chord / (kPi * rotor_radius);
 }
 
 double QuadrotorParams::inflow_ratio() const {

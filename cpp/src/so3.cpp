@@ -23,7 +23,7 @@ constexpr S kNaN = std::numeric_limits<S>::quiet_NaN();
 
 template <class S>
 constexpr S two_pi() {
-  return S(2.0 * M_PI);
+  return S(2.0 * kPi);
 }
 
 /// exp without the finiteness check (NaN in, NaN out).

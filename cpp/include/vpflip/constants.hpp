@@ -4,6 +4,9 @@
 
 namespace vpflip {
 
+/// pi, as glibc's M_PI (which strict ISO C++ and newlib do not declare).
+inline constexpr double kPi = 3.14159265358979323846;
+
 /// |cos theta| below which the Euler-angle matrices W(xi2) and J(xi2) = W^T I W are treated as
 /// singular [-]: eq. 6, the SDC pair of eq. 23 and the Euler rates of a rigid-body state. At
 /// 1e-9 the condition number of W is about 1e9, so J^-1 still has ~7 significant digits.
