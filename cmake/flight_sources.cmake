@@ -8,6 +8,7 @@ set(VPFLIP_FLIGHT_NOEXCEPT_SOURCES
   params.cpp
   so3.cpp
   allocation.cpp
+  allocation_solve.cpp
   model/euler.cpp
   model/sdc.cpp
   model/paper_so3.cpp

@@ -4,6 +4,8 @@
 /// u_t, psi_des set independently, the flip schedule of eq. 30, and the thrust from u_t
 /// (the formula before eq. 28).
 
+#include <vpflip/config_error.hpp>
+#include <vpflip/detail/exceptions.hpp>
 #include <vpflip/params.hpp>
 #include <vpflip/types.hpp>
 
@@ -29,12 +31,14 @@ enum class FlipProfile {
   kMinimumJerk,
 };
 
-/// The flip angle and its derivatives at one time (FlipSchedule::sample).
-struct FlipSample {
-  double angle = 0.0;  ///< theta(t) [rad]
-  double rate = 0.0;   ///< theta'(t) [rad/s]
-  double accel = 0.0;  ///< theta''(t) [rad/s^2]
+/// The flip angle and its derivatives at one time (FlipSchedule::sample, flip_sample).
+template <class S>
+struct FlipSampleT {
+  S angle = S(0);  ///< theta(t) [rad]
+  S rate = S(0);   ///< theta'(t) [rad/s]
+  S accel = S(0);  ///< theta''(t) [rad/s^2]
 };
+using FlipSample = FlipSampleT<double>;
 
 /// Reading "theta_des" of section 3's theta_des formula.
 enum class ThetaDesReading {
@@ -58,9 +62,13 @@ struct FlipSchedule {
   FlipProfile profile = FlipProfile::kEq30;  ///< reading "flip.profile"
   Vec3 axis_vector = Vec3::UnitX();          ///< body axis n for FlipAxis::kVector [-], any length > 0
 
-  /// Throws InvalidArgument unless 0 <= t1 < t2 and everything is finite; FlipAxis::kVector
-  /// needs the geodesic profile and a nonzero axis_vector.
+  /// Refuses unless 0 <= t1 < t2 and everything is finite; FlipAxis::kVector needs the
+  /// geodesic profile and a nonzero axis_vector. Never throws.
+  ConfigError check() const noexcept;
+#if VPFLIP_HAS_EXCEPTIONS
+  /// Throws InvalidArgument for what check() refuses, naming the values.
   void validate() const;
+#endif
   /// The unit body axis n the flip turns about: e1 (roll), e2 (pitch) or axis_vector / |.|.
   Vec3 body_axis() const;
   /// theta(t), theta'(t), theta''(t) of the profile. kEq30: 0 before t1, `value` from t1, no
@@ -99,37 +107,71 @@ struct DesiredAttitudeConfig {
   }
 };
 
+/// theta(t), theta'(t), theta''(t) of `flip`'s profile in the scalar S (FlipSchedule::sample
+/// is this in double).
+template <class S>
+FlipSampleT<S> flip_sample(const FlipSchedule& flip, S t) noexcept;
+/// Eq. 30 in the scalar S (FlipSchedule::apply is this in double).
+template <class S>
+S flip_apply(const FlipSchedule& flip, S t, S angle_f) noexcept;
+
 /// Output of DesiredAttitude::update().
-struct DesiredAttitudeOutput {
-  Vec3 euler_des = Vec3::Zero();  ///< (phi_des, theta_des, psi_des) after eq. 30 [rad]
-  Vec3 euler_des_unscheduled = Vec3::Zero();  ///< (phi_des,f, theta_des, psi_des) [rad]
-  Mat3 R_d = Mat3::Identity();    ///< R_ZYX(euler_des), section 3, or the geodesic profile's [-]
-  Vec3 Omega_d = Vec3::Zero();    ///< desired body rate of R_d (geodesic profile; else 0) [rad/s]
-  Vec3 Omega_d_dot = Vec3::Zero();  ///< its time derivative [rad/s^2]
-  bool asin_clipped = false;      ///< phi_des's arcsin argument was outside [-1, 1]
+template <class S>
+struct DesiredAttitudeOutputT {
+  Vec3T<S> euler_des = Vec3T<S>::Zero();              ///< (phi_des, theta_des, psi_des) after eq. 30 [rad]
+  Vec3T<S> euler_des_unscheduled = Vec3T<S>::Zero();  ///< (phi_des,f, theta_des, psi_des) [rad]
+  Mat3T<S> R_d = Mat3T<S>::Identity();  ///< R_ZYX(euler_des), section 3, or the geodesic profile's [-]
+  Vec3T<S> Omega_d = Vec3T<S>::Zero();  ///< desired body rate of R_d (geodesic profile; else 0) [rad/s]
+  Vec3T<S> Omega_d_dot = Vec3T<S>::Zero();  ///< its time derivative [rad/s^2]
+  bool asin_clipped = false;            ///< phi_des's arcsin argument was outside [-1, 1]
 };
+using DesiredAttitudeOutput = DesiredAttitudeOutputT<double>;
 
 /// Section 3: theta_des = arctan((u1 c_psi + u2 s_psi) / (u3 + g)),
 /// phi_des,f = arcsin((u1 s_psi - u2 c_psi) / |u + g e3|) (argument clipped to [-1, 1]),
 /// then eq. 30 and R_d = R_ZYX(phi_des, theta_des, psi_des); or, with the geodesic profile,
-/// R_d = R_ZYX(phi_des,f, theta_des, psi_des) exp(theta(t) hat(n)).
-class DesiredAttitude {
+/// R_d = R_ZYX(phi_des,f, theta_des, psi_des) exp(theta(t) hat(n)). In the scalar S; the
+/// configuration stays in double.
+template <class S>
+class DesiredAttitudeT {
  public:
-  DesiredAttitude(const QuadrotorParams& params, const DesiredAttitudeConfig& config);
+  using Output = DesiredAttitudeOutputT<S>;
+  /// With exceptions, throws InvalidArgument for what check() refuses; without, keeps the
+  /// refusal (config_error()) and update() returns false.
+  DesiredAttitudeT(const QuadrotorParams& params, const DesiredAttitudeConfig& config);
+  /// The refusal of the construction from (params, config), if any. Never throws.
+  static ConfigError check(const QuadrotorParams& params, const DesiredAttitudeConfig& config) noexcept;
   /// @param t time [s]  @param u_t translational virtual input (an acceleration) [m/s^2]
   /// Under the geodesic profile, out.euler_des is R_d's Euler angles made continuous against
-  /// the previous call's out.euler_des (phi and psi unwrapped by 2 pi).
-  void update(double t, const Vec3& u_t, DesiredAttitudeOutput& out) const;
+  /// the previous call's out.euler_des (phi and psi unwrapped by 2 pi). False (out unspecified)
+  /// when u_t or t is not finite or the configuration was refused. Never throws.
+  bool try_update(S t, const Vec3T<S>& u_t, Output& out) const noexcept;
+#if VPFLIP_HAS_EXCEPTIONS
+  /// try_update; throws InvalidArgument naming t or u_t when it refuses.
+  void update(S t, const Vec3T<S>& u_t, Output& out) const;
+#endif
   const DesiredAttitudeConfig& config() const { return config_; }
+  const ConfigError& config_error() const { return error_; }
 
  private:
-  double g_;
+  S g_;
+  S cos_psi_, sin_psi_;  ///< of config.psi_des
+  Vec3T<S> n_;           ///< config.flip.body_axis()
   DesiredAttitudeConfig config_;
+  ConfigError error_;
 };
+using DesiredAttitude = DesiredAttitudeT<double>;
 
 /// Thrust from the virtual input (the formula before eq. 28) [N].
-/// @param R attitude (body to inertial)  @param u_t [m/s^2]
+/// @param mass [kg]  @param gravity [m/s^2]  @param R attitude (body to inertial)  @param u_t [m/s^2]
+template <class S>
+S thrust_from_virtual_input(S mass, S gravity, const Mat3T<S>& R, const Vec3T<S>& u_t,
+                            ThrustProjectionReading reading) noexcept;
+/// The same with the vehicle's mass and gravity, in double.
 double thrust_from_virtual_input(const QuadrotorParams& params, const Mat3& R, const Vec3& u_t,
                                  ThrustProjectionReading reading = ThrustProjectionReading::kColumn);
+
+extern template class DesiredAttitudeT<float>;
+extern template class DesiredAttitudeT<double>;
 
 }  // namespace vpflip::control

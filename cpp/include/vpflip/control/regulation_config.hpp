@@ -3,6 +3,7 @@
 /// Configuration of the regulation controllers (sections 3 and 6-2) and the outer loop they
 /// share: eq. 24's u_t, the desired attitude of section 3 with eq. 30, and the thrust.
 
+#include <vpflip/config_error.hpp>
 #include <vpflip/constants.hpp>
 #include <vpflip/control/attitude_sdre.hpp>
 #include <vpflip/control/controller.hpp>
@@ -43,21 +44,45 @@ struct RegulationConfig {
 
 /// The outer loop both regulation controllers share: eq. 24's u_t, R_d (section 3, eq. 30)
 /// and the thrust (the formula before eq. 28) for the attitude R; writes u_t, euler_des, R_d,
-/// the thrust and psi of `out`.
-class RegulationOuterLoop {
+/// Omega_d, euler_error and the thrust of `out`. In the scalar S; the configuration stays in double.
+template <class S>
+class RegulationOuterLoopT {
  public:
-  RegulationOuterLoop(const QuadrotorParams& params, const RegulationConfig& config);
+  using Output = ControlOutputT<S>;
+  /// With exceptions, throws InvalidArgument for what check() refuses (SolverError when eq. 26
+  /// has no solution); without, keeps the refusal (config_error()) and try_update() refuses.
+  RegulationOuterLoopT(const QuadrotorParams& params, const RegulationConfig& config);
+  /// The refusal of the targets and the floor of `config`, if any (the parts check their own).
+  static ConfigError check(const RegulationConfig& config) noexcept;
   /// @param t [s]  @param x eq. 5 states  @param R attitude used for the thrust and Psi
-  void update(double t, const State& x, const Mat3& R, ControlOutput& out);
+  /// False (out unspecified) when the configuration was refused or the desired attitude
+  /// could not be formed (a non-finite input). Never throws.
+  bool try_update(S t, const StateT<S>& x, const Mat3T<S>& R, Output& out) noexcept;
+#if VPFLIP_HAS_EXCEPTIONS
+  /// try_update; throws InvalidArgument naming what it refused.
+  void update(S t, const StateT<S>& x, const Mat3T<S>& R, Output& out);
+#endif
   /// The last update's desired attitude (with Omega_d and its derivative).
-  const DesiredAttitudeOutput& desired() const;
+  const DesiredAttitudeOutputT<S>& desired() const;
+  /// The first refusal of this loop or of its parts (ok() when none).
+  const ConfigError& config_error() const { return error_; }
+  /// e_R's denominator floor in S: config.e_R_floor, raised in float to
+  /// ScalarThresholds<float>::e_R_floor (below it e_R's denominator is round-off) [-].
+  S e_R_floor() const { return e_R_floor_; }
 
  private:
-  QuadrotorParams params_;
+  S mass_, gravity_;
   RegulationConfig config_;
-  TranslationLqr lqr_;
-  DesiredAttitude desired_;
-  DesiredAttitudeOutput desired_out_;
+  Vec3T<S> target_position_, target_velocity_;
+  S e_R_floor_;
+  TranslationLqrT<S> lqr_;
+  DesiredAttitudeT<S> desired_;
+  DesiredAttitudeOutputT<S> desired_out_;
+  ConfigError error_;
 };
+using RegulationOuterLoop = RegulationOuterLoopT<double>;
+
+extern template class RegulationOuterLoopT<float>;
+extern template class RegulationOuterLoopT<double>;
 
 }  // namespace vpflip::control

@@ -2,8 +2,11 @@
 /// @file control/translation_lqr.hpp
 /// Translational LQR of eqs. 22, 24, 26: the gain is computed once at construction.
 
+#include <vpflip/config_error.hpp>
+#include <vpflip/detail/exceptions.hpp>
 #include <vpflip/model/sdc.hpp>
 #include <vpflip/params.hpp>
+#include <vpflip/riccati/care.hpp>
 #include <vpflip/types.hpp>
 
 namespace vpflip::control {
@@ -25,21 +28,34 @@ struct TranslationLqrConfig {
   }
 };
 
-class TranslationLqr {
+/// The translational LQR in the scalar S: eq. 26 is solved once, in S, by the CARE solver of
+/// the attitude SDRE's size (no other solver is linked into a flight build).
+template <class S>
+class TranslationLqrT {
  public:
-  /// Solves eq. 26 once. Throws InvalidArgument for bad weights, SolverError when the CARE fails.
-  TranslationLqr(const QuadrotorParams& params, const TranslationLqrConfig& config);
+  /// Solves eq. 26 once. With exceptions, throws InvalidArgument for bad weights and
+  /// SolverError when the CARE fails; without, keeps the refusal in config_error() and the
+  /// gain is zero.
+  TranslationLqrT(const QuadrotorParams& params, const TranslationLqrConfig& config);
+  /// The refusal of (params, config) before any solve (weights, parameters). Never throws.
+  static ConfigError check(const QuadrotorParams& params, const TranslationLqrConfig& config) noexcept;
   /// Eq. 24: u_t = -R_t^-1 B_t^T K_t [xi1 - xi1_des; xi1dot - xi1dot_des] [m/s^2].
   /// @param position_error [m]  @param velocity_error [m/s]
-  Vec3 update(const Vec3& position_error, const Vec3& velocity_error) const;
-  const Mat6& riccati_solution() const { return X_; }
-  const Mat36& gain() const { return gain_; }
+  Vec3T<S> update(const Vec3T<S>& position_error, const Vec3T<S>& velocity_error) const noexcept;
+  const Mat6T<S>& riccati_solution() const { return X_; }
+  const Mat36T<S>& gain() const { return gain_; }
   const SDCPair& sdc() const { return sdc_; }
+  const ConfigError& config_error() const { return error_; }
 
  private:
   SDCPair sdc_;
-  Mat6 X_;
-  Mat36 gain_;
+  Mat6T<S> X_ = Mat6T<S>::Zero();
+  Mat36T<S> gain_ = Mat36T<S>::Zero();
+  ConfigError error_;
 };
+using TranslationLqr = TranslationLqrT<double>;
+
+extern template class TranslationLqrT<float>;
+extern template class TranslationLqrT<double>;
 
 }  // namespace vpflip::control
