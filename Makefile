@@ -222,7 +222,8 @@ embedded: embedded-deps  ## build the Cortex-M7 image, run it under QEMU and its
 	cmake -S embedded/host -B $(EMBEDDED_HOST_BUILD)
 	cmake --build $(EMBEDDED_HOST_BUILD) -j $(JOBS)
 	$(PYTHON) tools/embedded_report.py --build-dir $(EMBEDDED_BUILD) --budget embedded/budget.json \
-	  --host-binary $(EMBEDDED_HOST_BUILD)/vpflip_flight_host
+	  --host-binary $(EMBEDDED_HOST_BUILD)/vpflip_flight_host \
+	  --host-double-binary $(EMBEDDED_HOST_BUILD)/vpflip_flight_host_double
 
 # Which sources of vpflip::control cross-compile with the image's flags, and which would need the
 # heap, libstdc++'s throws, stdio or software doubles (tools/embedded_probe.py): about 9 minutes

@@ -20,4 +20,10 @@ set(VPFLIP_FLIGHT_NOEXCEPT_SOURCES
   riccati/care_doubling.cpp
   riccati/care_diagnose.cpp
   riccati/care_text_options.cpp
+  control/controller.cpp
+  control/desired_attitude.cpp
+  control/translation_lqr.cpp
+  control/attitude_sdre.cpp
+  control/regulation_config.cpp
+  control/geometric_sdre.cpp
 )

@@ -31,7 +31,8 @@ target_compile_definitions(vpflip_embedded_flight PRIVATE EIGEN_NO_MALLOC)
 target_compile_options(vpflip_embedded_flight PRIVATE -Wall -Wextra -Wdouble-promotion
   -fstack-usage -fcallgraph-info=su)
 
-add_executable(vpflip_m7.elf main.cpp startup.cpp semihosting.cpp printer.cpp stack_paint.cpp)
+add_executable(vpflip_m7.elf main.cpp startup.cpp semihosting.cpp printer.cpp stack_paint.cpp
+  no_heap.cpp)
 target_compile_options(vpflip_m7.elf PRIVATE -Wall -Wextra -Wdouble-promotion)
 target_link_libraries(vpflip_m7.elf PRIVATE vpflip_embedded_flight)
 set(VPFLIP_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)

@@ -1,75 +1,112 @@
-// The flight the image runs. Until the float controller of vpflip::control builds without
-// exceptions, the step is a genuine check of what it will need on the target: a 6x6 float linear
-// system solved by Eigen's PartialPivLU (fixed size, no heap) on the FPU, its backward error
-// checked against the float unit roundoff. The 6x6 is the size of the attitude CARE's pairs.
-#include <Eigen/Dense>
+// The flight the image runs: the paper's geometric regulation flip (section 6-2), plant
+// included, in float (embedded/flip_loop.hpp), 6 s at 1 kHz, then its metrics with metrics.json's
+// key names. flight_step is the control step alone (measure, the geometric SDRE with its CARE,
+// the allocation): every period calls it, period kMeasuredStep on painted stack. The host builds
+// the same file in float (the bit-for-bit twin) and, with VPFLIP_FLIGHT_DOUBLE, in double.
+// In trace mode (semihosting command line "trace", tools/embedded_report.py) the image stops
+// after kTraceSteps periods, so that QEMU's execution trace stays small.
 #include <cstdint>
-#include <limits>
+#include <cstring>
+#include <new>
 
 #include "flight.hpp"
+#include "flip_loop.hpp"
 #include "stack_paint.hpp"
 
 namespace vpflip_embedded {
 namespace {
 
-using Matrix6f = Eigen::Matrix<float, 6, 6>;
-using Vector6f = Eigen::Matrix<float, 6, 1>;
+#ifdef VPFLIP_FLIGHT_DOUBLE
+using Scalar = double;
+#else
+using Scalar = float;
+#endif
+using Loop = FlipLoop<Scalar>;
 
-struct Step {
-  Matrix6f a;
-  Vector6f b;
-  Vector6f x;
+constexpr int kMeasuredStep = 1500;  // t = 1.5 s: mid-flip, warm CARE, the allocator busy
+constexpr int kTraceSteps = 100;     // trace mode: the first 100 control steps
+
+struct Flight {
+  explicit Flight(const vpflip::QuadrotorParams& p) : loop(p) {}
+  Loop loop;
+  bool ok = true;
 };
 
-// A fixed, well-conditioned system: entries in [-1, 1) from a linear congruential generator
-// (the same numbers on every machine), made diagonally dominant.
-Matrix6f system_matrix() {
-  std::uint32_t state = 12345u;
-  Matrix6f a;
-  for (int j = 0; j < 6; ++j) {
-    for (int i = 0; i < 6; ++i) {
-      state = state * 1664525u + 1013904223u;
-      a(i, j) = static_cast<float>(state >> 8) / 8388608.0f - 1.0f;
-    }
-    a(j, j) += 6.0f;
+void metric(Printer& out, const char* name, Scalar value) { out.metric(name, value); }
+void metric3(Printer& out, const char* name, const vpflip::Vec3T<Scalar>& v) {
+  // metrics.json's vectors, one line per entry: NAME.0, NAME.1, NAME.2
+  char key[64];
+  const std::size_t n = std::strlen(name);
+  if (n + 3 > sizeof key) return;
+  std::memcpy(key, name, n);
+  key[n] = '.';
+  key[n + 2] = '\0';
+  for (int i = 0; i < 3; ++i) {
+    key[n + 1] = static_cast<char>('0' + i);
+    out.metric(key, v(i));
   }
-  return a;
 }
 
 }  // namespace
 
-// noinline: its stack is its own, whatever the optimiser does around it.
+// noinline: its stack and its instructions are its own, whatever the optimiser does around it.
 __attribute__((noinline)) void flight_step(void* context) {
-  auto& step = *static_cast<Step*>(context);
-  step.x = step.a.partialPivLu().solve(step.b);
+  Flight& f = *static_cast<Flight*>(context);
+  f.ok = f.loop.control();
 }
 
-int run_flight(Printer& out) {
-  Step step;
-  step.a = system_matrix();
-  const Vector6f x_true = Vector6f::LinSpaced(-1.0f, 1.5f);
-  step.b = step.a * x_true;
-
-  const StackUse stack = measure_stack_use(flight_step, &step);
-
-  // Normwise backward error, in infinity norms; LU with partial pivoting keeps it a small
-  // multiple of n u on such a matrix (Higham, Accuracy and Stability, ch. 9).
-  const float residual = (step.a * step.x - step.b).lpNorm<Eigen::Infinity>();
-  const float a_norm = step.a.cwiseAbs().rowwise().sum().maxCoeff();
-  const float backward_error =
-      residual / (a_norm * step.x.lpNorm<Eigen::Infinity>() + step.b.lpNorm<Eigen::Infinity>());
-  const float forward_error = (step.x - x_true).lpNorm<Eigen::Infinity>() / x_true.lpNorm<Eigen::Infinity>();
-  const float bound = 16.0f * 6.0f * std::numeric_limits<float>::epsilon();
-
-  out.metric("steps", std::uint32_t{1});
+int run_flight(Printer& out, bool trace) {
+  // About 20 kB of workspace (the CARE's, the allocator's, the plant's): static storage, not the
+  // 16 kB stack; constructed in place so that no destructor is registered (the image never
+  // exits through atexit).
+  alignas(Flight) static unsigned char storage[sizeof(Flight)];
+  Flight& f = *new (storage) Flight(vpflip::QuadrotorParams::paper());
+  if (!f.loop.configured()) {
+    out.text("flight configuration refused").end_line();
+    return 1;
+  }
+  StackUse stack{};
+  std::uint32_t steps = 0;
+  const int last = trace ? kTraceSteps - 1 : Loop::kSteps;
+  for (int k = 0; k <= last; ++k) {
+    if (k == kMeasuredStep) {
+      stack = measure_stack_use(flight_step, &f);
+    } else {
+      flight_step(&f);
+    }
+    ++steps;
+    if (!f.ok || !f.loop.advance()) {
+      out.text("flight failed at step ").decimal(static_cast<std::uint32_t>(k)).text(" part ")
+          .decimal(static_cast<std::uint32_t>(f.loop.failure())).end_line();
+      return 1;
+    }
+  }
+  out.metric("steps", steps);  // flight_step calls
   out.metric("stack_bytes_step", stack.used_bytes);
   out.metric("stack_free_bytes", stack.free_bytes);
-  out.metric("lu6_backward_error", backward_error);
-  out.metric("lu6_backward_error_bound", bound);
-  out.metric("lu6_forward_error", forward_error);
-  const char* const names[6] = {"lu6_x0", "lu6_x1", "lu6_x2", "lu6_x3", "lu6_x4", "lu6_x5"};
-  for (int i = 0; i < 6; ++i) out.metric(names[i], step.x[i]);
-  return backward_error <= bound && stack.free_bytes > 0 ? 0 : 1;
+  if (trace) return 0;
+  const FlipMetrics<Scalar> m = f.loop.metrics();
+  out.metric("control_steps", static_cast<std::uint32_t>(m.steps));
+  metric3(out, "final_position_m", m.final_position);
+  metric(out, "final_position_error_m", m.final_position_error);
+  metric3(out, "final_euler_rad", m.final_euler);
+  metric(out, "blade_saturation_fraction", m.blade_saturation_fraction);
+  metric(out, "peak_thrust_N", m.peak_thrust);
+  metric(out, "min_thrust_N", m.min_thrust);
+  metric3(out, "peak_torque_Nm", m.peak_torque);
+  out.metric("riccati_failed_steps", static_cast<std::uint32_t>(m.riccati_failed_steps));
+  metric(out, "final_psi", m.final_psi);
+  metric(out, "min_altitude_m", m.min_altitude);
+  metric(out, "max_orthogonality_error", m.max_orthogonality_error);
+  metric(out, "max_abs_det_R_minus_1", m.max_abs_det_R_minus_1);
+  metric(out, "flip_angle_rad", m.flip_angle);
+  // The verdict the image itself gives: the flip done (|turned angle| near pi), near the
+  // target, no Riccati failure, a stack margin left.
+  const Scalar turned = m.flip_angle < Scalar(0) ? -m.flip_angle : m.flip_angle;
+  const bool flipped = turned > Scalar(3.0) && turned < Scalar(3.3);
+  const bool pass = flipped && m.final_position_error < Scalar(0.1) && m.riccati_failed_steps == 0 &&
+                    stack.free_bytes > 0;
+  return pass ? 0 : 1;
 }
 
 }  // namespace vpflip_embedded

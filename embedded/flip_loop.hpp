@@ -64,9 +64,9 @@ class FlipLoop {
     return controller_.config_error().ok() && allocator_.valid() && model_.valid();
   }
 
-  /// One control period k: measure, control, allocate, record; then (k < N) one RK4 step.
-  /// False when a part refused: failure() says which.
-  bool step() noexcept {
+  /// The control step of period k: measure, control, allocate (what a flight computer runs
+  /// each period). False when a part refused: failure() says which.
+  bool control() noexcept {
     const S t = S(k_) * S(kDt);
     measure();
     if (controller_.try_update(t, m_, out_) != vpflip::control::ControlStatus::kOk) {
@@ -76,12 +76,21 @@ class FlipLoop {
       return fail(FlipFailure::kAllocator);
     }
     ct_prev_ = alloc_.ct;  // the C_T rebuilt from the saturated blades (reading "ct_prev")
+    return true;
+  }
+
+  /// The rest of period k: record the metrics and (k < N) one RK4 step of the plant under the
+  /// applied wrench. False when the plant could not be evaluated.
+  bool advance() noexcept {
     record();
     if (k_ == kSteps) return true;
     if (!rk4(alloc_.applied)) return fail(FlipFailure::kPlant);
     ++k_;
     return true;
   }
+
+  /// One whole period: control() then advance().
+  bool step() noexcept { return control() && advance(); }
 
   bool done() const { return k_ == kSteps && rows_ == kSteps + 1; }
   int k() const { return k_; }

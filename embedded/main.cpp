@@ -1,5 +1,6 @@
 // The image's main: the target's FPU as the flight code will find it, then the flight.
 #include <cstdint>
+#include <cstring>
 
 #include "flight.hpp"
 #include "printer.hpp"
@@ -24,7 +25,11 @@ int main() {
   out.register_value("mvfr0", read(kMvfr0));
   out.metric("stack_reserved_bytes",
              static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(__stack_size)));
-  const int code = vpflip_embedded::run_flight(out);
+  // "trace" on the semihosting command line: the short flight of QEMU's execution trace.
+  char line[64] = {};
+  const bool trace = vpflip_embedded::semihosting::command_line(line, sizeof line) &&
+                     std::strstr(line, "trace") != nullptr;
+  const int code = vpflip_embedded::run_flight(out, trace);
   out.status(code == 0);
   return code;
 }

@@ -68,6 +68,16 @@ void Printer::metric(const char* name, float value) {
   text("metric ").text(name).text(" f32 ").hex(bits).text(" ~").approximate(value).end_line();
 }
 
+void Printer::metric(const char* name, double value) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &value, sizeof bits);
+  text("metric ").text(name).text(" f64 ").hex(static_cast<std::uint32_t>(bits >> 32));
+  for (int shift = 28; shift >= 0; shift -= 4) {
+    put("0123456789abcdef"[(static_cast<std::uint32_t>(bits) >> shift) & 0xFu]);
+  }
+  end_line();
+}
+
 void Printer::metric(const char* name, std::uint32_t value) {
   text("metric ").text(name).text(" u32 ").decimal(value).end_line();
 }

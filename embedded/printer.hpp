@@ -1,6 +1,7 @@
 // The image's output: one line at a time, machine-readable, handed to a sink (semihosting on the
 // target). tools/embedded_report.py parses these lines:
 //   metric NAME f32 0xBITS ~DECIMAL   a float, exactly as its IEEE bits (the decimal is a hint)
+//   metric NAME f64 0xBITS            a double, exactly as its IEEE bits (the host's double run)
 //   metric NAME u32 VALUE             an unsigned integer
 //   metric NAME x32 0xVALUE           a register's contents
 //   status ok | status fail           the run's verdict (the exit code says the same)
@@ -19,6 +20,8 @@ class Printer {
   explicit Printer(Sink sink) : sink_(sink) {}
 
   void metric(const char* name, float value);
+  // Integer operations only: on the single-precision target no double arithmetic is linked.
+  void metric(const char* name, double value);
   void metric(const char* name, std::uint32_t value);
   void register_value(const char* name, std::uint32_t value);
   void status(bool ok);

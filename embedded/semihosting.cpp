@@ -5,6 +5,7 @@ namespace {
 
 // Operation numbers and the exit reason of the Arm semihosting specification.
 constexpr std::uint32_t kSysWrite0 = 0x04;
+constexpr std::uint32_t kSysGetCmdline = 0x15;
 constexpr std::uint32_t kSysExitExtended = 0x20;
 constexpr std::uint32_t kAdpStoppedApplicationExit = 0x20026;
 
@@ -20,6 +21,12 @@ std::uint32_t call(std::uint32_t operation, const void* argument) {
 }  // namespace
 
 void write0(const char* text) { call(kSysWrite0, text); }
+
+bool command_line(char* buffer, std::uint32_t size) {
+  // The block holds the buffer and its size; the host writes the line and its length back.
+  std::uint32_t block[2] = {static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(buffer)), size};
+  return call(kSysGetCmdline, block) == 0;
+}
 
 void exit(int code) {
   const std::uint32_t block[2] = {kAdpStoppedApplicationExit, static_cast<std::uint32_t>(code)};

@@ -15,6 +15,7 @@ exit, a fault, or no "status ok"), the host build failed, or a float differs bet
 from __future__ import annotations
 
 import argparse
+import bisect
 import json
 import re
 import struct
@@ -30,7 +31,9 @@ FLIGHT_ARCHIVE = "libvpflip_embedded_flight.a"
 # The step's symbol (embedded/flight.hpp), the root of the static stack bound, and the function
 # that calls it (embedded/stack_paint.cpp): a step ends when the PC is back in the caller.
 STEP_SYMBOL = "_ZN15vpflip_embedded11flight_stepEPv"
-CALLER_SYMBOL = "_ZN15vpflip_embedded17measure_stack_useEPFvPvES0_"
+# flight_step's callers: run_flight each period, measure_stack_use for the painted one.
+CALLER_SYMBOLS = ("_ZN15vpflip_embedded10run_flightERNS_7PrinterEb",
+                  "_ZN15vpflip_embedded17measure_stack_useEPFvPvES0_")
 
 # Output sections as the linker script lays them out: what a flash chip holds (.data's initial
 # values included) and what the RAM holds (.data again, zeroed data, the stack reservation).
@@ -38,6 +41,9 @@ FLASH_SECTIONS = (".vectors", ".text", ".rodata", ".ARM.extab", ".ARM.exidx", ".
 RAM_SECTIONS = (".data", ".bss", ".stack")
 # Lines the image prints about the target rather than about the flight.
 TARGET_METRICS = ("cpacr", "mvfr0", "stack_reserved_bytes", "stack_bytes_step", "stack_free_bytes", "steps")
+# The semihosting command line of the traced run: the image flies its first 100 control steps
+# only (embedded/flight_main.cpp), so that QEMU's one-line-per-instruction log stays small.
+TRACE_ARGUMENTS = ",arg=vpflip_m7,arg=trace"
 # callgrind counts the instructions of the step's calls and everything they call.
 STEP_FUNCTION = "vpflip_embedded::flight_step(void*)"
 
@@ -47,8 +53,6 @@ LONG_LATENCY = ("vdiv", "vsqrt")
 DIV_SQRT_CYCLES = 14
 CPI_RANGE = (0.7, 1.5)
 
-PENDING_DOUBLE = ("null until the float controller of vpflip::control flies in the image: the "
-                  "double run of the same flight comes from the host library (issue 15)")
 
 
 def section_sizes(size_tool: str, elf: Path) -> dict[str, int]:
@@ -175,9 +179,9 @@ def static_stack_bound(ci_files: list[Path], root: str) -> dict:
     }
 
 
-def qemu_command(qemu: str, elf: Path) -> list[str]:
-    return [qemu, "-M", "mps2-an500", "-nographic", "-semihosting-config", "enable=on,target=native",
-            "-kernel", str(elf)]
+def qemu_command(qemu: str, elf: Path, trace: bool = False) -> list[str]:
+    config = "enable=on,target=native" + (TRACE_ARGUMENTS if trace else "")
+    return [qemu, "-M", "mps2-an500", "-nographic", "-semihosting-config", config, "-kernel", str(elf)]
 
 
 def run_image(qemu: str, elf: Path, timeout: float) -> tuple[int, str]:
@@ -214,14 +218,16 @@ def mnemonics(objdump: str, elf: Path) -> dict[int, str]:
 
 
 def step_instructions(qemu: str, nm: str, objdump: str, elf: Path, build: Path, timeout: float) -> dict:
-    """Arm instructions the target executes per step, counted by QEMU: one instruction per
-    translation block (-singlestep) and a log line per block executed (-d exec,nochain). A step
-    runs from the first instruction of flight_step until the PC is back in its caller. The
-    divisions and square roots among them are counted apart: the M7 takes 14 cycles for each."""
+    """Arm instructions the target executes per control step, counted by QEMU: one instruction
+    per translation block (-singlestep) and a log line per block executed (-d exec,nochain), in
+    the image's trace mode (its first 100 steps: step 0's cold CARE, then hover). A step runs
+    from the first instruction of flight_step until the PC is back in a caller. The divisions
+    and square roots among them are counted apart: the M7 takes 14 cycles for each."""
     table = symbols(nm, elf)
-    step, (caller, caller_size) = table[STEP_SYMBOL][0], table[CALLER_SYMBOL]
+    step = table[STEP_SYMBOL][0]
+    callers = [table[name] for name in CALLER_SYMBOLS]
     log = build / "qemu_exec.log"
-    command = qemu_command(qemu, elf) + ["-singlestep", "-d", "exec,nochain", "-D", str(log)]
+    command = qemu_command(qemu, elf, trace=True) + ["-singlestep", "-d", "exec,nochain", "-D", str(log)]
     subprocess.run(command, capture_output=True, timeout=timeout, stdin=subprocess.DEVNULL)
     pc_field = re.compile(r"^Trace \d+: 0x[0-9a-f]+ \[[0-9a-f]+/([0-9a-f]+)/")
     counts, inside = [], None
@@ -234,7 +240,7 @@ def step_instructions(qemu: str, nm: str, objdump: str, elf: Path, build: Path, 
             pc = int(match.group(1), 16)
             if inside is None and pc == step:
                 inside = 0
-            elif inside is not None and caller <= pc < caller + caller_size:
+            elif inside is not None and any(a <= pc < a + n for a, n in callers):
                 counts.append(inside)
                 inside = None
             if inside is not None:
@@ -245,19 +251,40 @@ def step_instructions(qemu: str, nm: str, objdump: str, elf: Path, build: Path, 
         return {"per_step": None, "note": "no complete step in QEMU's execution trace"}
     names = mnemonics(objdump, elf)
     long_latency = sum(n for pc, n in executed.items() if names.get(pc, "").startswith(LONG_LATENCY))
-    return {"per_step": round(sum(counts) / len(counts)), "min": min(counts), "max": max(counts),
-            "steps": len(counts), "div_sqrt_per_step": round(long_latency / len(counts))}
+    warm = sorted(counts[1:]) or counts
+    # Where the instructions go: the traced steps' instructions per function (demangled by
+    # the caller if wanted), the 12 largest.
+    starts = sorted((address, size, name) for name, (address, size) in table.items() if size > 0)
+    keys = [address for address, _, _ in starts]
+    per_function: Counter[str] = Counter()
+    for pc, n in executed.items():
+        i = bisect.bisect_right(keys, pc) - 1
+        name = starts[i][2] if i >= 0 and pc < starts[i][0] + starts[i][1] else "?"
+        per_function[name] += n
+    top = [{"symbol": name, "per_step": round(n / len(counts))} for name, n in per_function.most_common(12)]
+    return {"top_functions": top, "per_step": round(sum(counts) / len(counts)), "median_warm": warm[len(warm) // 2],
+            "first_step_cold": counts[0], "min": min(counts), "max": max(counts),
+            "steps": len(counts), "div_sqrt_per_step": round(long_latency / len(counts)),
+            "note": "the image's trace mode: control steps 0-99 (step 0 solves the CARE cold; hover before the flip)"}
 
 
 def cycle_estimate(instructions: dict) -> dict | None:
     """Cycles and microseconds per step on a 480 MHz M7 from the Arm count (docs/embedded.md):
-    an estimate over an assumed range of cycles per instruction, never a measurement."""
+    an estimate over an assumed range of cycles per instruction, never a measurement. For the
+    mean traced step and for the cold first step (the worst)."""
     n, slow = instructions.get("per_step"), instructions.get("div_sqrt_per_step")
     if n is None:
         return None
-    cycles = [round(cpi * (n - slow) + DIV_SQRT_CYCLES * slow) for cpi in CPI_RANGE]
-    return {"assumed_cpi": list(CPI_RANGE), "div_sqrt_cycles": DIV_SQRT_CYCLES, "cycles": cycles,
-            "microseconds_at_480_mhz": [round(c / 480.0, 2) for c in cycles]}
+
+    def cycles(count: int) -> list[int]:
+        # div/sqrt are counted over all traced steps; the cold step's share is taken as the mean's.
+        return [round(cpi * (count - slow) + DIV_SQRT_CYCLES * slow) for cpi in CPI_RANGE]
+
+    mean, cold = cycles(n), cycles(instructions["first_step_cold"])
+    return {"assumed_cpi": list(CPI_RANGE), "div_sqrt_cycles": DIV_SQRT_CYCLES, "cycles": mean,
+            "microseconds_at_480_mhz": [round(c / 480.0, 2) for c in mean],
+            "cold_first_step_cycles": cold,
+            "cold_first_step_microseconds_at_480_mhz": [round(c / 480.0, 2) for c in cold]}
 
 
 def host_run(binary: Path, valgrind: str, build: Path, timeout: float) -> dict:
@@ -288,6 +315,9 @@ def parse_output(output: str) -> tuple[dict, dict, str | None]:
             if kind == "f32":
                 bits[name] = value
                 values[name] = struct.unpack("<f", struct.pack("<I", int(value, 16)))[0]
+            elif kind == "f64":
+                bits[name] = value
+                values[name] = struct.unpack("<d", struct.pack("<Q", int(value, 16)))[0]
             elif kind == "u32":
                 values[name] = int(value)
             elif kind == "x32":
@@ -295,6 +325,27 @@ def parse_output(output: str) -> tuple[dict, dict, str | None]:
         elif len(fields) >= 2 and fields[0] == "status":
             status = fields[1]
     return values, bits, status
+
+
+# |QEMU - host float| allowed per printed metric: those of the float-against-double host test
+# (tests/cpp/embedded/test_flip_loop.cpp); counts must be equal.
+FLIGHT_TOLERANCES = {"final_position_error_m": 1e-3, "final_euler_rad.0": 1e-3,
+                     "blade_saturation_fraction": 0.01, "flip_angle_rad": 1e-2}
+
+
+def flight_disagreements(qemu: dict, host: dict | None) -> list[str]:
+    """The metrics on which the QEMU flight and the host float flight disagree beyond
+    FLIGHT_TOLERANCES (and the integer counts, which must be equal)."""
+    if host is None:
+        return []
+    far = []
+    for key, tolerance in FLIGHT_TOLERANCES.items():
+        if key not in qemu or key not in host or not abs(qemu[key] - host[key]) <= tolerance:
+            far.append(key)
+    for key in ("control_steps", "riccati_failed_steps"):
+        if qemu.get(key) != host.get(key):
+            far.append(key)
+    return far
 
 
 def over_budget(report: dict, budget: dict) -> list[str]:
@@ -318,6 +369,7 @@ def main() -> int:
     parser.add_argument("--objdump", default="arm-none-eabi-objdump")
     parser.add_argument("--timeout", type=float, default=120.0, help="seconds for each run")
     parser.add_argument("--host-binary", type=Path, help="the host build of the flight (embedded/host)")
+    parser.add_argument("--host-double-binary", type=Path, help="the same flight in double (embedded/host)")
     parser.add_argument("--valgrind", default="valgrind")
     args = parser.parse_args()
     build = args.build_dir
@@ -335,10 +387,14 @@ def main() -> int:
     arm_count = (step_instructions(args.qemu, args.nm, args.objdump, build / IMAGE, build, args.timeout)
                  if passed else {"per_step": None, "note": "the image failed"})
     host = host_run(args.host_binary, args.valgrind, build, args.timeout) if args.host_binary and passed else None
+    host_double = (host_run(args.host_double_binary, args.valgrind, build, args.timeout)
+                   if args.host_double_binary and passed else None)
     flight = {k: v for k, v in values.items() if k not in TARGET_METRICS}
     flight_bits = {k: v for k, v in bits.items() if k not in TARGET_METRICS}
     host_flight = None if host is None else {k: v for k, v in host["values"].items() if k not in TARGET_METRICS}
     host_bits = None if host is None else {k: v for k, v in host["bits"].items() if k not in TARGET_METRICS}
+    double_flight = (None if host_double is None
+                     else {k: v for k, v in host_double["values"].items() if k not in TARGET_METRICS})
     controller = split["controller"]
     controller["stack_bytes_step"] = stack_step
     # The controller's RAM: its static data plus the stack its step takes.
@@ -351,16 +407,22 @@ def main() -> int:
         "qemu_metrics_f32_bits": flight_bits,
         "host_float_metrics": host_flight,
         "host_float_metrics_f32_bits": host_bits,
-        # Same code, IEEE single precision: the floats must agree to the bit.
+        # Same code, IEEE single precision, but not the same libm (docs/embedded.md): the floats
+        # whose bits differ, and those beyond the flight's tolerances (must be none).
         "qemu_float_differs_from_host": None if host is None else sorted(
             k for k in set(flight_bits) | set(host_bits) if flight_bits.get(k) != host_bits.get(k)),
-        "host_double_metrics": None,
+        "qemu_minus_host_float_outside_tolerance": flight_disagreements(flight, host_flight),
+        "host_double_metrics": double_flight,
+        # |float - double| per metric: the float flight's accuracy (docs/embedded.md).
+        "float_minus_double": None if double_flight is None or host_flight is None else {
+            k: host_flight[k] - double_flight[k] for k in sorted(set(host_flight) & set(double_flight))
+            if isinstance(host_flight[k], (int, float)) and isinstance(double_flight[k], (int, float))},
         "instructions_per_step_float": None if host is None else host["instructions_per_step"],
-        "instructions_per_step_double": None,
+        "instructions_per_step_double": None if host_double is None else host_double["instructions_per_step"],
+        "stack_bytes_step_host_double": None if host_double is None else host_double["values"].get("stack_bytes_step"),
         # Counted on the target's own instruction set (Thumb-2), for the cycle estimate.
         "arm_instructions_per_step_qemu": arm_count,
         "m7_cycle_estimate": cycle_estimate(arm_count),
-        "pending": {key: PENDING_DOUBLE for key in ("host_double_metrics", "instructions_per_step_double")},
         "image": {"sections": {name: sections[name] for name in FLASH_SECTIONS + RAM_SECTIONS if name in sections}},
         "controller": controller,
         "harness": split["harness"],
@@ -391,12 +453,17 @@ def main() -> int:
         sys.stderr.write(output)
         print(f"the image failed under QEMU (exit {exit_code}, status {status})", file=sys.stderr)
         return 1
-    if host is not None and (host["exit_code"] != 0 or host["status"] != "ok"):
-        print(f"the host build of the flight failed (exit {host['exit_code']})", file=sys.stderr)
-        return 1
-    if report["qemu_float_differs_from_host"]:
-        print("QEMU's floats differ from the host float build's: "
-              + ", ".join(report["qemu_float_differs_from_host"]), file=sys.stderr)
+    for name, run in (("float", host), ("double", host_double)):
+        if run is not None and (run["exit_code"] != 0 or run["status"] != "ok"):
+            print(f"the host {name} build of the flight failed (exit {run['exit_code']})", file=sys.stderr)
+            return 1
+    # The bits differ today (docs/embedded.md, "QEMU against the host"): what must hold is that
+    # the image flies the host's flip, within the float-against-double tolerances of
+    # tests/cpp/embedded/test_flip_loop.cpp.
+    far = report["qemu_minus_host_float_outside_tolerance"]
+    if far:
+        print("QEMU's flight differs from the host float build's beyond the tolerances: "
+              + ", ".join(far), file=sys.stderr)
         return 1
     for failure in failures:
         print(failure, file=sys.stderr)

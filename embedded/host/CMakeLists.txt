@@ -14,3 +14,12 @@ target_link_libraries(vpflip_flight_host PRIVATE Eigen3::Eigen)
 vpflip_flight_arithmetic(vpflip_flight_host)
 # Without exceptions and RTTI, as on the target: the same code paths.
 target_compile_options(vpflip_flight_host PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra)
+
+# The same flight in double (VPFLIP_FLIGHT_DOUBLE): report.json's host_double_metrics and
+# instructions_per_step_double.
+add_executable(vpflip_flight_host_double host_main.cpp host_stack.cpp ${VPFLIP_FLIGHT_SOURCES}
+  ${CMAKE_CURRENT_SOURCE_DIR}/../printer.cpp)
+target_link_libraries(vpflip_flight_host_double PRIVATE Eigen3::Eigen)
+vpflip_flight_arithmetic(vpflip_flight_host_double)
+target_compile_definitions(vpflip_flight_host_double PRIVATE VPFLIP_FLIGHT_DOUBLE)
+target_compile_options(vpflip_flight_host_double PRIVATE -fno-exceptions -fno-rtti -Wall -Wextra)

@@ -4,7 +4,9 @@ include(GoogleTest)
 # instrumentation, in instrumentation/); shared fixtures, headers only, in support/.
 file(GLOB_RECURSE VPFLIP_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(vpflip_tests ${VPFLIP_TEST_SOURCES})
-target_include_directories(vpflip_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support)
+# The project root too: the host tests of the image's flight include "embedded/flip_loop.hpp".
+target_include_directories(vpflip_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/support
+                           ${PROJECT_SOURCE_DIR})
 target_link_libraries(vpflip_tests PRIVATE vpflip::core vpflip::latency vpflip_heap_counter
                       GTest::gtest GTest::gtest_main)
 # The tests compile at -O1 (the library under test keeps its Release flags): the suite runs in

@@ -2,11 +2,13 @@
 // behaviour where nothing can throw. A refused configuration is kept as a ConfigError and turns
 // every step into a status; a valid one solves as on the host. Exit code 0 when every check
 // holds; each failed check prints its line.
+#include <vpflip/control/geometric_sdre.hpp>
 #include <vpflip/riccati/care.hpp>
 
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 
 #if defined(__cpp_exceptions)
 #error "this test must be compiled with -fno-exceptions"
@@ -91,12 +93,40 @@ void sizes_out_of_range_are_named() {
 
 }  // namespace
 
+// The geometric controller without exceptions: a refused configuration and a bad measurement
+// are status values; a valid one flies a hover step.
+template <class S>
+void controller_reports_refusals_as_status_values() {
+  const vpflip::QuadrotorParams p = vpflip::QuadrotorParams::paper();
+  vpflip::control::RegulationConfig bad = vpflip::control::RegulationConfig::paper();
+  bad.e_R_floor = -1.0;
+  vpflip::control::GeometricSdreControllerT<S> refused(p, bad);
+  CHECK(!refused.config_error().ok());
+  CHECK(std::strcmp(refused.config_error().quantity, "e_R_floor") == 0);
+  vpflip::control::MeasurementT<S> m;
+  vpflip::control::ControlOutputT<S> out;
+  CHECK(refused.try_update(S(0), m, out) == vpflip::control::ControlStatus::kInvalidConfiguration);
+
+  vpflip::control::GeometricSdreControllerT<S> c(p, vpflip::control::RegulationConfig::paper());
+  CHECK(c.config_error().ok());
+  CHECK(c.try_update(S(0), m, out) == vpflip::control::ControlStatus::kOk);
+  CHECK(out.care_status == vpflip::CareStatus::kOk);
+  CHECK(out.wrench.allFinite());
+  m.omega(1) = std::numeric_limits<S>::quiet_NaN();
+  CHECK(c.try_update(S(0), m, out) == vpflip::control::ControlStatus::kInvalidMeasurement);
+  m.omega(1) = S(0);
+  m.R(0, 0) = S(2);  // not a rotation
+  CHECK(c.try_update(S(0), m, out) == vpflip::control::ControlStatus::kInvalidMeasurement);
+}
+
 int main() {
   refused_options_become_a_status<float>();
   refused_options_become_a_status<double>();
   valid_solver_solves_the_hover_problem<float>();
   valid_solver_solves_the_hover_problem<double>();
   sizes_out_of_range_are_named();
+  controller_reports_refusals_as_status_values<float>();
+  controller_reports_refusals_as_status_values<double>();
   std::printf("%s: %d failed checks\n", failures == 0 ? "PASSED" : "FAILED", failures);
   return failures == 0 ? 0 : 1;
 }
