@@ -245,15 +245,16 @@ def step_instructions(qemu: str, nm: str, objdump: str, elf: Path, build: Path, 
                 inside = None
             if inside is not None:
                 inside += 1
-                executed[pc] += 1
+                if counts:  # the warm steps only: step 0's cold solve would skew the shares
+                    executed[pc] += 1
     log.unlink()
     if not counts:
         return {"per_step": None, "note": "no complete step in QEMU's execution trace"}
     names = mnemonics(objdump, elf)
     long_latency = sum(n for pc, n in executed.items() if names.get(pc, "").startswith(LONG_LATENCY))
     warm = sorted(counts[1:]) or counts
-    # Where the instructions go: the traced steps' instructions per function (demangled by
-    # the caller if wanted), the 12 largest.
+    # Where the instructions go: the warm traced steps' instructions per function (mangled),
+    # the 12 largest; the divisions and square roots are counted over the same steps.
     starts = sorted((address, size, name) for name, (address, size) in table.items() if size > 0)
     keys = [address for address, _, _ in starts]
     per_function: Counter[str] = Counter()
@@ -261,11 +262,13 @@ def step_instructions(qemu: str, nm: str, objdump: str, elf: Path, build: Path, 
         i = bisect.bisect_right(keys, pc) - 1
         name = starts[i][2] if i >= 0 and pc < starts[i][0] + starts[i][1] else "?"
         per_function[name] += n
-    top = [{"symbol": name, "per_step": round(n / len(counts))} for name, n in per_function.most_common(12)]
+    warm_steps = max(len(counts) - 1, 1)
+    top = [{"symbol": name, "per_step": round(n / warm_steps)} for name, n in per_function.most_common(12)]
     return {"top_functions": top, "per_step": round(sum(counts) / len(counts)), "median_warm": warm[len(warm) // 2],
             "first_step_cold": counts[0], "min": min(counts), "max": max(counts),
-            "steps": len(counts), "div_sqrt_per_step": round(long_latency / len(counts)),
-            "note": "the image's trace mode: control steps 0-99 (step 0 solves the CARE cold; hover before the flip)"}
+            "steps": len(counts), "div_sqrt_per_step": round(long_latency / warm_steps),
+            "note": "the image's trace mode: control steps 0-99 (step 0 solves the CARE cold; hover before "
+                    "the flip); top_functions and div_sqrt_per_step are of steps 1-99"}
 
 
 def cycle_estimate(instructions: dict) -> dict | None:

@@ -61,8 +61,11 @@ def test_simulate_ends_ok_or_names_the_failing_step_and_reason(o):
         return
     try:
         r = vpflip.simulate(s)
-    except ValueError as e:  # refused before the run (vpflip.InvalidArgument): names what and why
-        assert isinstance(e, vpflip.InvalidArgument) and str(e)
+    except ValueError as e:  # refused before the run: names what and why
+        # vpflip.InvalidArgument from the core, or the sampled hover loop's check
+        # (hover_loop.check_before_run), a ScenarioError naming the key to change
+        named = isinstance(e, ScenarioError) and any(k in str(e) for k in o)
+        assert (isinstance(e, vpflip.InvalidArgument) or named) and str(e), str(e)
         return
     steps = round(o["simulation.t_final"] / o["simulation.dt"])
     rows = r.log.rows

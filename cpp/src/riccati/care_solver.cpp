@@ -107,13 +107,15 @@ CareStatus validate_inputs(Workspace<N, M, S>& w, const CareOptions& o, CareRepo
     rep.value = 0.0;
     return CareStatus::kWrongSize;
   }
+  // Weights equal to the last validated ones are finite (a NaN never compares equal).
+  const bool weights_seen = w.weights_valid && Q == w.Q_seen && R == w.R_seen;
   if (first_non_finite(A, row, col, value)) {
     quantity = "A";
   } else if (first_non_finite(B, row, col, value)) {
     quantity = "B";
-  } else if (first_non_finite(Q, row, col, value)) {
+  } else if (!weights_seen && first_non_finite(Q, row, col, value)) {
     quantity = "Q";
-  } else if (first_non_finite(R, row, col, value)) {
+  } else if (!weights_seen && first_non_finite(R, row, col, value)) {
     quantity = "R";
   }
   if (quantity != nullptr) {
@@ -129,7 +131,7 @@ CareStatus validate_inputs(Workspace<N, M, S>& w, const CareOptions& o, CareRepo
   // definite, Q symmetric (semidefinite or not: an indefinite Q has a stabilizing solution
   // too when the Hamiltonian has no axis eigenvalue); the report names the worst entry
   // (asymmetry) or the smallest eigenvalue of the symmetric part.
-  if (!(w.weights_valid && Q == w.Q_seen && R == w.R_seen)) {
+  if (!weights_seen) {
     w.weights_valid = false;
     const DefinitenessCheck r_check =
         check_symmetric_definite<M, Workspace<N, M, S>::kMaxM, S>(R, o.symmetry_tolerance,
