@@ -208,22 +208,30 @@ memcheck: install  ## the C++ suite (build/cpp) under valgrind memcheck, failing
 # for newlib (Eigen includes <cmath>, <cstdlib>, <new>), QEMU's Arm machines, Eigen's headers,
 # CMake, and valgrind for callgrind.
 EMBEDDED_APT_PACKAGES := gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib \
-  qemu-system-arm libeigen3-dev cmake valgrind
+  newlib-source qemu-system-arm libeigen3-dev cmake valgrind
 EMBEDDED_BUILD := $(BUILD)/embedded
 EMBEDDED_HOST_BUILD := $(BUILD)/embedded-host
+# newlib's libm sources (Debian's newlib-source, the newlib the Arm libm is built from), for the
+# host float twin with the image's float functions (embedded/host/newlib_libm.cmake).
+EMBEDDED_NEWLIB := $(BUILD)/embedded-newlib
 EMBEDDED_CMAKE := cmake -S embedded -B $(EMBEDDED_BUILD) \
   -DCMAKE_TOOLCHAIN_FILE=$(abspath cmake/toolchains/cortex-m7.cmake)
 embedded-deps:  ## install the Arm cross toolchain and QEMU that are missing (apt, --no-install-recommends)
 	@$(MAKE) --no-print-directory deps APT_PACKAGES="$(EMBEDDED_APT_PACKAGES)"
 
 embedded: embedded-deps  ## build the Cortex-M7 image, run it under QEMU and its flight on the host, write build/embedded/report.json, check the budget
-	$(EMBEDDED_CMAKE)
+	rm -rf $(EMBEDDED_NEWLIB) && mkdir -p $(EMBEDDED_NEWLIB)
+	tar -xJf $(firstword $(wildcard /usr/src/newlib/newlib-*.tar.xz)) -C $(EMBEDDED_NEWLIB) \
+	  --strip-components=1 --wildcards '*/newlib/libm/math/*' '*/newlib/libm/common/*'
+	$(EMBEDDED_CMAKE) -DVPFLIP_NEWLIB_LIBM_DIR=$(abspath $(EMBEDDED_NEWLIB))/newlib/libm
 	cmake --build $(EMBEDDED_BUILD) -j $(JOBS)
-	cmake -S embedded/host -B $(EMBEDDED_HOST_BUILD)
+	cmake -S embedded/host -B $(EMBEDDED_HOST_BUILD) \
+	  -DVPFLIP_NEWLIB_LIBM_DIR=$(abspath $(EMBEDDED_NEWLIB))/newlib/libm
 	cmake --build $(EMBEDDED_HOST_BUILD) -j $(JOBS)
 	$(PYTHON) tools/embedded_report.py --build-dir $(EMBEDDED_BUILD) --budget embedded/budget.json \
 	  --host-binary $(EMBEDDED_HOST_BUILD)/vpflip_flight_host \
-	  --host-double-binary $(EMBEDDED_HOST_BUILD)/vpflip_flight_host_double
+	  --host-double-binary $(EMBEDDED_HOST_BUILD)/vpflip_flight_host_double \
+	  --host-newlib-binary $(EMBEDDED_HOST_BUILD)/vpflip_flight_host_newlib
 
 # Which sources of vpflip::control cross-compile with the image's flags, and which would need the
 # heap, libstdc++'s throws, stdio or software doubles (tools/embedded_probe.py): about 9 minutes

@@ -39,3 +39,18 @@ set(VPFLIP_LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
 target_link_options(vpflip_m7.elf PRIVATE -T${VPFLIP_LINKER_SCRIPT}
   -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/vpflip_m7.map -Wl,--print-memory-usage)
 set_target_properties(vpflip_m7.elf PROPERTIES LINK_DEPENDS ${VPFLIP_LINKER_SCRIPT})
+
+# The same image with the float functions compiled from newlib's sources as the host twin compiles
+# them (newlib_libm.cmake): the bit-for-bit comparison with the host. The image above, with the
+# toolchain's prebuilt libm, is the one measured.
+include(${CMAKE_CURRENT_SOURCE_DIR}/newlib_libm.cmake)
+if(VPFLIP_NEWLIB_LIBM_DIR)
+  enable_language(C)
+  vpflip_newlib_libm(vpflip_newlib_libm)
+  add_executable(vpflip_m7_libm_src.elf main.cpp startup.cpp semihosting.cpp printer.cpp
+    stack_paint.cpp no_heap.cpp)
+  target_compile_options(vpflip_m7_libm_src.elf PRIVATE -Wall -Wextra -Wdouble-promotion)
+  target_link_libraries(vpflip_m7_libm_src.elf PRIVATE vpflip_embedded_flight vpflip_newlib_libm)
+  target_link_options(vpflip_m7_libm_src.elf PRIVATE -T${VPFLIP_LINKER_SCRIPT})
+  set_target_properties(vpflip_m7_libm_src.elf PROPERTIES LINK_DEPENDS ${VPFLIP_LINKER_SCRIPT})
+endif()

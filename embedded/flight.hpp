@@ -1,6 +1,7 @@
 // What the image flies (flight_main.cpp): run_flight runs the flight code, prints its metrics and
-// the stack its step used, and returns 0 when every check held (main's exit status). With
-// `trace` it flies only the first periods and prints no flight metrics (QEMU's execution trace).
+// the stack its step used, and returns 0 when every check held (main's exit status). In the
+// short modes it flies only the first periods and prints no flight metrics: kTrace for QEMU's
+// execution trace, kDump printing each step's output (where two builds part, to the bit).
 // flight_step is the step itself, one control period, measured on painted stack; by this name
 // tools/embedded_report.py finds its call tree in GCC's call-graph files for the static bound.
 #pragma once
@@ -9,7 +10,13 @@
 
 namespace vpflip_embedded {
 
-int run_flight(Printer& out, bool trace);
+/// Chosen by the command line's word: none, "trace" or "dump".
+enum class FlightMode { kFull, kTrace, kDump };
+
+/// The mode a command line names (its first "trace" or "dump"; else kFull).
+FlightMode flight_mode(const char* command_line);
+
+int run_flight(Printer& out, FlightMode mode);
 void flight_step(void* context);
 
 }  // namespace vpflip_embedded

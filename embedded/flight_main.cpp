@@ -4,7 +4,10 @@
 // the allocation): every period calls it, period kMeasuredStep on painted stack. The host builds
 // the same file in float (the bit-for-bit twin) and, with VPFLIP_FLIGHT_DOUBLE, in double.
 // In trace mode (semihosting command line "trace", tools/embedded_report.py) the image stops
-// after kTraceSteps periods, so that QEMU's execution trace stays small.
+// after kTraceSteps periods, so that QEMU's execution trace stays small; dump mode flies as many
+// and prints each step's commanded wrench, the errors it came from (as IEEE bits) and its Riccati
+// iterations, so that the
+// first step where two builds part can be found (tools/embedded_report.py, docs/embedded.md).
 #include <cstdint>
 #include <cstring>
 #include <new>
@@ -47,7 +50,30 @@ void metric3(Printer& out, const char* name, const vpflip::Vec3T<Scalar>& v) {
   }
 }
 
+// Dump mode's lines for period k: "step K", then the output's fields as metrics.
+void dump_step(Printer& out, std::uint32_t k, const vpflip::control::ControlOutputT<Scalar>& o) {
+  out.text("step ").decimal(k).end_line();
+  for (int i = 0; i < 4; ++i) {
+    const char key[] = {'w', 'r', 'e', 'n', 'c', 'h', '.', static_cast<char>('0' + i), '\0'};
+    out.metric(key, o.wrench(i));
+  }
+  metric3(out, "u_t", o.u_t);
+  metric3(out, "e_R", o.e_R);
+  metric3(out, "e_Omega", o.e_Omega);
+  for (int i = 0; i < 9; ++i) {
+    const char key[] = {'R', '_', 'd', '.', static_cast<char>('0' + i), '\0'};
+    out.metric(key, o.R_d(i / 3, i % 3));
+  }
+  out.metric("care_iterations", static_cast<std::uint32_t>(o.care_iterations));
+}
+
 }  // namespace
+
+FlightMode flight_mode(const char* command_line) {
+  if (std::strstr(command_line, "trace") != nullptr) return FlightMode::kTrace;
+  if (std::strstr(command_line, "dump") != nullptr) return FlightMode::kDump;
+  return FlightMode::kFull;
+}
 
 // noinline: its stack and its instructions are its own, whatever the optimiser does around it.
 __attribute__((noinline)) void flight_step(void* context) {
@@ -55,7 +81,8 @@ __attribute__((noinline)) void flight_step(void* context) {
   f.ok = f.loop.control();
 }
 
-int run_flight(Printer& out, bool trace) {
+int run_flight(Printer& out, FlightMode mode) {
+  const bool trace = mode != FlightMode::kFull;
   // About 20 kB of workspace (the CARE's, the allocator's, the plant's): static storage, not the
   // 16 kB stack; constructed in place so that no destructor is registered (the image never
   // exits through atexit).
@@ -67,7 +94,7 @@ int run_flight(Printer& out, bool trace) {
   }
   StackUse stack{};
   std::uint32_t steps = 0;
-  const int last = trace ? kTraceSteps - 1 : Loop::kSteps;
+  const int last = mode == FlightMode::kTrace ? kTraceSteps - 1 : Loop::kSteps;
   for (int k = 0; k <= last; ++k) {
     if (k == kMeasuredStep) {
       stack = measure_stack_use(flight_step, &f);
@@ -75,6 +102,7 @@ int run_flight(Printer& out, bool trace) {
       flight_step(&f);
     }
     ++steps;
+    if (mode == FlightMode::kDump) dump_step(out, static_cast<std::uint32_t>(k), f.loop.output());
     if (!f.ok || !f.loop.advance()) {
       out.text("flight failed at step ").decimal(static_cast<std::uint32_t>(k)).text(" part ")
           .decimal(static_cast<std::uint32_t>(f.loop.failure())).end_line();

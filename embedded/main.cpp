@@ -25,11 +25,13 @@ int main() {
   out.register_value("mvfr0", read(kMvfr0));
   out.metric("stack_reserved_bytes",
              static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(__stack_size)));
-  // "trace" on the semihosting command line: the short flight of QEMU's execution trace.
+  // "trace" or "dump" on the semihosting command line: a short flight (flight.hpp).
   char line[64] = {};
-  const bool trace = vpflip_embedded::semihosting::command_line(line, sizeof line) &&
-                     std::strstr(line, "trace") != nullptr;
-  const int code = vpflip_embedded::run_flight(out, trace);
+  const vpflip_embedded::FlightMode mode =
+      vpflip_embedded::semihosting::command_line(line, sizeof line)
+          ? vpflip_embedded::flight_mode(line)
+          : vpflip_embedded::FlightMode::kFull;
+  const int code = vpflip_embedded::run_flight(out, mode);
   out.status(code == 0);
   return code;
 }

@@ -25,6 +25,9 @@ from collections import Counter
 from pathlib import Path
 
 IMAGE = "vpflip_m7.elf"
+# The same image with its float functions compiled from newlib's sources as the host twin compiles
+# them (embedded/newlib_libm.cmake): its printed floats must equal that twin's bit for bit.
+IMAGE_LIBM_SRC = "vpflip_m7_libm_src.elf"
 MAP = "vpflip_m7.map"
 # The flight code's library (embedded/CMakeLists.txt): its objects are the controller's part.
 FLIGHT_ARCHIVE = "libvpflip_embedded_flight.a"
@@ -32,7 +35,7 @@ FLIGHT_ARCHIVE = "libvpflip_embedded_flight.a"
 # that calls it (embedded/stack_paint.cpp): a step ends when the PC is back in the caller.
 STEP_SYMBOL = "_ZN15vpflip_embedded11flight_stepEPv"
 # flight_step's callers: run_flight each period, measure_stack_use for the painted one.
-CALLER_SYMBOLS = ("_ZN15vpflip_embedded10run_flightERNS_7PrinterEb",
+CALLER_SYMBOLS = ("_ZN15vpflip_embedded10run_flightERNS_7PrinterENS_10FlightModeE",
                   "_ZN15vpflip_embedded17measure_stack_useEPFvPvES0_")
 
 # Output sections as the linker script lays them out: what a flash chip holds (.data's initial
@@ -44,6 +47,8 @@ TARGET_METRICS = ("cpacr", "mvfr0", "stack_reserved_bytes", "stack_bytes_step", 
 # The semihosting command line of the traced run: the image flies its first 100 control steps
 # only (embedded/flight_main.cpp), so that QEMU's one-line-per-instruction log stays small.
 TRACE_ARGUMENTS = ",arg=vpflip_m7,arg=trace"
+# Dump mode: the whole flight, each step's output printed as IEEE bits (embedded/flight_main.cpp).
+DUMP_ARGUMENTS = ",arg=vpflip_m7,arg=dump"
 # callgrind counts the instructions of the step's calls and everything they call.
 STEP_FUNCTION = "vpflip_embedded::flight_step(void*)"
 
@@ -179,16 +184,16 @@ def static_stack_bound(ci_files: list[Path], root: str) -> dict:
     }
 
 
-def qemu_command(qemu: str, elf: Path, trace: bool = False) -> list[str]:
-    config = "enable=on,target=native" + (TRACE_ARGUMENTS if trace else "")
+def qemu_command(qemu: str, elf: Path, trace: bool = False, arguments: str = "") -> list[str]:
+    config = "enable=on,target=native" + (TRACE_ARGUMENTS if trace else arguments)
     return [qemu, "-M", "mps2-an500", "-nographic", "-semihosting-config", config, "-kernel", str(elf)]
 
 
-def run_image(qemu: str, elf: Path, timeout: float) -> tuple[int, str]:
+def run_image(qemu: str, elf: Path, timeout: float, arguments: str = "") -> tuple[int, str]:
     """QEMU's exit status (main's return code, 3 after a fault, 124 on timeout) and the output.
 
     QEMU writes semihosting output to its standard error when no chardev is given."""
-    command = qemu_command(qemu, elf)
+    command = qemu_command(qemu, elf, arguments=arguments)
     try:
         done = subprocess.run(command, capture_output=True, text=True, timeout=timeout,
                               stdin=subprocess.DEVNULL)
@@ -271,10 +276,10 @@ def step_instructions(qemu: str, nm: str, objdump: str, elf: Path, build: Path, 
                     "the flip); top_functions and div_sqrt_per_step are of steps 1-99"}
 
 
-def cycle_estimate(instructions: dict) -> dict | None:
+def cycle_estimate(instructions: dict, flip: dict | None = None) -> dict | None:
     """Cycles and microseconds per step on a 480 MHz M7 from the Arm count (docs/embedded.md):
     an estimate over an assumed range of cycles per instruction, never a measurement. For the
-    mean traced step and for the cold first step (the worst)."""
+    mean traced step, for the cold first step (the worst) and for the mean step of the flip."""
     n, slow = instructions.get("per_step"), instructions.get("div_sqrt_per_step")
     if n is None:
         return None
@@ -284,10 +289,16 @@ def cycle_estimate(instructions: dict) -> dict | None:
         return [round(cpi * (count - slow) + DIV_SQRT_CYCLES * slow) for cpi in CPI_RANGE]
 
     mean, cold = cycles(n), cycles(instructions["first_step_cold"])
-    return {"assumed_cpi": list(CPI_RANGE), "div_sqrt_cycles": DIV_SQRT_CYCLES, "cycles": mean,
-            "microseconds_at_480_mhz": [round(c / 480.0, 2) for c in mean],
-            "cold_first_step_cycles": cold,
-            "cold_first_step_microseconds_at_480_mhz": [round(c / 480.0, 2) for c in cold]}
+    estimate = {"assumed_cpi": list(CPI_RANGE), "div_sqrt_cycles": DIV_SQRT_CYCLES, "cycles": mean,
+                "microseconds_at_480_mhz": [round(c / 480.0, 2) for c in mean],
+                "cold_first_step_cycles": cold,
+                "cold_first_step_microseconds_at_480_mhz": [round(c / 480.0, 2) for c in cold]}
+    if flip is not None:
+        # The traced steps' divisions and square roots per step, taken for the flip's too.
+        estimate["flip_mean_step_cycles"] = cycles(flip["per_step"])
+        estimate["flip_mean_step_microseconds_at_480_mhz"] = [
+            round(c / 480.0, 2) for c in estimate["flip_mean_step_cycles"]]
+    return estimate
 
 
 def host_run(binary: Path, valgrind: str, build: Path, timeout: float) -> dict:
@@ -295,15 +306,31 @@ def host_run(binary: Path, valgrind: str, build: Path, timeout: float) -> dict:
     instructions of its steps from callgrind, collecting only inside flight_step."""
     done = subprocess.run([str(binary)], capture_output=True, text=True, timeout=timeout)
     values, bits, status = parse_output(done.stdout)
-    counted = build / "callgrind.out"
-    subprocess.run([valgrind, "--tool=callgrind", f"--callgrind-out-file={counted}",
-                    f"--toggle-collect={STEP_FUNCTION}", str(binary)],
-                   capture_output=True, timeout=timeout, check=True)
-    totals = re.search(r"^(?:totals|summary):\s*(\d+)", counted.read_text(), re.MULTILINE)
-    counted.unlink()
-    steps = values.get("steps")
+
+    def per_step(*arguments: str) -> int | None:
+        counted = build / "callgrind.out"
+        run = subprocess.run([valgrind, "--tool=callgrind", f"--callgrind-out-file={counted}",
+                              f"--toggle-collect={STEP_FUNCTION}", str(binary), *arguments],
+                             capture_output=True, text=True, timeout=timeout, check=True)
+        totals = re.search(r"^(?:totals|summary):\s*(\d+)", counted.read_text(), re.MULTILINE)
+        counted.unlink()
+        steps = parse_output(run.stdout)[0].get("steps")
+        return round(int(totals.group(1)) / steps) if totals and steps else None
+
+    # The whole flight, and trace mode's first 100 steps (the ones QEMU counts on the target).
     return {"exit_code": done.returncode, "status": status, "values": values, "bits": bits,
-            "instructions_per_step": round(int(totals.group(1)) / steps) if totals and steps else None}
+            "instructions_per_step": per_step(), "instructions_per_step_trace": per_step("trace")}
+
+
+def flip_estimate(arm: dict, host: dict | None) -> dict | None:
+    """The Arm instructions per step over the whole flip, from the traced steps' Arm count scaled by
+    the host's ratio of the whole flight to the same traced steps (callgrind, same code): QEMU
+    counts only the first 100 steps (the execution log of 6000 would take gigabytes)."""
+    if host is None or arm.get("per_step") is None or not host.get("instructions_per_step_trace"):
+        return None
+    ratio = host["instructions_per_step"] / host["instructions_per_step_trace"]
+    return {"per_step": round(arm["per_step"] * ratio), "host_flip_over_trace": round(ratio, 4),
+            "div_sqrt_per_step": arm.get("div_sqrt_per_step")}
 
 
 def parse_output(output: str) -> tuple[dict, dict, str | None]:
@@ -328,6 +355,66 @@ def parse_output(output: str) -> tuple[dict, dict, str | None]:
         elif len(fields) >= 2 and fields[0] == "status":
             status = fields[1]
     return values, bits, status
+
+
+def dump_steps(output: str) -> list[dict[str, str]]:
+    """Dump mode's output: per control step, its printed fields' IEEE bits."""
+    steps: list[dict[str, str]] = []
+    for line in output.splitlines():
+        fields = line.split()
+        if len(fields) == 2 and fields[0] == "step":
+            steps.append({})
+        elif steps and len(fields) >= 4 and fields[0] == "metric" and fields[2] in ("f32", "f64"):
+            steps[-1][fields[1]] = fields[3]
+    return steps
+
+
+def first_difference(a: list[dict[str, str]], b: list[dict[str, str]]) -> dict | None:
+    """The first control step whose dumped bits differ between two runs, and which fields did
+    (None when every step of both is equal)."""
+    for k, (sa, sb) in enumerate(zip(a, b)):
+        fields = sorted(key for key in set(sa) | set(sb) if sa.get(key) != sb.get(key))
+        if fields:
+            return {"step": k, "fields": fields}
+    if len(a) != len(b):
+        return {"step": min(len(a), len(b)), "fields": ["(one run stopped)"]}
+    return None
+
+
+def host_dump(binary: Path, timeout: float) -> list[dict[str, str]]:
+    done = subprocess.run([str(binary), "dump"], capture_output=True, text=True, timeout=timeout)
+    return dump_steps(done.stdout)
+
+
+def libm_src_comparison(qemu: str, build: Path, host_newlib: Path, host_glibc: Path | None,
+                        prebuilt_output_dump: list[dict[str, str]], timeout: float) -> dict:
+    """The image and the host twin with the float functions from newlib's sources: their printed
+    floats, and every step's dumped output, must be equal bit for bit. Where the measured image
+    (the toolchain's prebuilt libm) and the glibc twin first part from them is reported too."""
+    code, output = run_image(qemu, build / IMAGE_LIBM_SRC, timeout)
+    _, qemu_bits, qemu_status = parse_output(output)
+    _, dump_output = run_image(qemu, build / IMAGE_LIBM_SRC, timeout, DUMP_ARGUMENTS)
+    qemu_dump = dump_steps(dump_output)
+    done = subprocess.run([str(host_newlib)], capture_output=True, text=True, timeout=timeout)
+    _, host_bits, host_status = parse_output(done.stdout)
+    host_steps = host_dump(host_newlib, timeout)
+    qemu_bits = {k: v for k, v in qemu_bits.items() if k not in TARGET_METRICS}
+    host_bits = {k: v for k, v in host_bits.items() if k not in TARGET_METRICS}
+    return {
+        "qemu_exit_code": code, "qemu_status": qemu_status,
+        "host_exit_code": done.returncode, "host_status": host_status,
+        "floats_compared": len(qemu_bits),
+        "steps_compared": min(len(qemu_dump), len(host_steps)),
+        # Must be empty and None (the check of make embedded).
+        "qemu_float_differs_from_host": sorted(
+            k for k in set(qemu_bits) | set(host_bits) if qemu_bits.get(k) != host_bits.get(k)),
+        "dump_first_difference": first_difference(qemu_dump, host_steps),
+        # Where the libm changes the flight (docs/embedded.md): the measured image against this
+        # image, and the glibc host twin against the newlib one.
+        "prebuilt_libm_first_difference": first_difference(prebuilt_output_dump, qemu_dump),
+        "glibc_first_difference": (None if host_glibc is None
+                                   else first_difference(host_dump(host_glibc, timeout), host_steps)),
+    }
 
 
 # |QEMU - host float| allowed per printed metric: those of the float-against-double host test
@@ -373,6 +460,8 @@ def main() -> int:
     parser.add_argument("--timeout", type=float, default=120.0, help="seconds for each run")
     parser.add_argument("--host-binary", type=Path, help="the host build of the flight (embedded/host)")
     parser.add_argument("--host-double-binary", type=Path, help="the same flight in double (embedded/host)")
+    parser.add_argument("--host-newlib-binary", type=Path,
+                        help="the host float flight with newlib's float functions from source (embedded/host)")
     parser.add_argument("--valgrind", default="valgrind")
     args = parser.parse_args()
     build = args.build_dir
@@ -392,6 +481,11 @@ def main() -> int:
     host = host_run(args.host_binary, args.valgrind, build, args.timeout) if args.host_binary and passed else None
     host_double = (host_run(args.host_double_binary, args.valgrind, build, args.timeout)
                    if args.host_double_binary and passed else None)
+    libm_src = None
+    if args.host_newlib_binary and passed:
+        _, prebuilt_dump = run_image(args.qemu, build / IMAGE, args.timeout, DUMP_ARGUMENTS)
+        libm_src = libm_src_comparison(args.qemu, build, args.host_newlib_binary, args.host_binary,
+                                       dump_steps(prebuilt_dump), args.timeout)
     flight = {k: v for k, v in values.items() if k not in TARGET_METRICS}
     flight_bits = {k: v for k, v in bits.items() if k not in TARGET_METRICS}
     host_flight = None if host is None else {k: v for k, v in host["values"].items() if k not in TARGET_METRICS}
@@ -411,21 +505,25 @@ def main() -> int:
         "host_float_metrics": host_flight,
         "host_float_metrics_f32_bits": host_bits,
         # Same code, IEEE single precision, but not the same libm (docs/embedded.md): the floats
-        # whose bits differ, and those beyond the flight's tolerances (must be none).
+        # whose bits differ, and those beyond the flight's tolerances (must be none). With the
+        # same libm (libm_src) the bits must be equal.
         "qemu_float_differs_from_host": None if host is None else sorted(
             k for k in set(flight_bits) | set(host_bits) if flight_bits.get(k) != host_bits.get(k)),
         "qemu_minus_host_float_outside_tolerance": flight_disagreements(flight, host_flight),
+        "libm_src": libm_src,
         "host_double_metrics": double_flight,
         # |float - double| per metric: the float flight's accuracy (docs/embedded.md).
         "float_minus_double": None if double_flight is None or host_flight is None else {
             k: host_flight[k] - double_flight[k] for k in sorted(set(host_flight) & set(double_flight))
             if isinstance(host_flight[k], (int, float)) and isinstance(double_flight[k], (int, float))},
         "instructions_per_step_float": None if host is None else host["instructions_per_step"],
+        "instructions_per_step_float_trace": None if host is None else host["instructions_per_step_trace"],
         "instructions_per_step_double": None if host_double is None else host_double["instructions_per_step"],
         "stack_bytes_step_host_double": None if host_double is None else host_double["values"].get("stack_bytes_step"),
         # Counted on the target's own instruction set (Thumb-2), for the cycle estimate.
         "arm_instructions_per_step_qemu": arm_count,
-        "m7_cycle_estimate": cycle_estimate(arm_count),
+        "arm_instructions_per_step_flip_estimate": flip_estimate(arm_count, host),
+        "m7_cycle_estimate": cycle_estimate(arm_count, flip_estimate(arm_count, host)),
         "image": {"sections": {name: sections[name] for name in FLASH_SECTIONS + RAM_SECTIONS if name in sections}},
         "controller": controller,
         "harness": split["harness"],
@@ -463,6 +561,22 @@ def main() -> int:
     # The bits differ today (docs/embedded.md, "QEMU against the host"): what must hold is that
     # the image flies the host's flip, within the float-against-double tolerances of
     # tests/cpp/embedded/test_flip_loop.cpp.
+    if libm_src is not None:
+        print(f"libm from source: {libm_src['floats_compared']} floats and {libm_src['steps_compared']} "
+              f"steps' outputs compared, QEMU against the host: differing floats "
+              f"{libm_src['qemu_float_differs_from_host'] or 'none'}, first differing step "
+              f"{libm_src['dump_first_difference']}; the prebuilt libm's image parts at "
+              f"{libm_src['prebuilt_libm_first_difference']}, glibc's twin at {libm_src['glibc_first_difference']}")
+        if not (libm_src["qemu_exit_code"] == 0 and libm_src["qemu_status"] == "ok"
+                and libm_src["host_exit_code"] == 0 and libm_src["host_status"] == "ok"):
+            print("the flights with the libm from source failed", file=sys.stderr)
+            return 1
+        if libm_src["qemu_float_differs_from_host"] or libm_src["dump_first_difference"] is not None \
+                or libm_src["steps_compared"] == 0:
+            print("with the same float functions, QEMU's floats differ from the host's (bit for bit): "
+                  f"{libm_src['qemu_float_differs_from_host']}, {libm_src['dump_first_difference']}",
+                  file=sys.stderr)
+            return 1
     far = report["qemu_minus_host_float_outside_tolerance"]
     if far:
         print("QEMU's flight differs from the host float build's beyond the tolerances: "

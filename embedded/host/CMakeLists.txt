@@ -25,3 +25,17 @@ foreach(target vpflip_flight_host_common vpflip_flight_host vpflip_flight_host_d
 endforeach()
 # The same flight in double: report.json's host_double_metrics and instructions_per_step_double.
 target_compile_definitions(vpflip_flight_host_double PRIVATE VPFLIP_FLIGHT_DOUBLE)
+
+# The float twin with the float functions from newlib's sources (../newlib_libm.cmake): its printed
+# floats must equal those of the image built the same way (report.json's libm_src_differs).
+include(${CMAKE_CURRENT_SOURCE_DIR}/../newlib_libm.cmake)
+if(VPFLIP_NEWLIB_LIBM_DIR)
+  enable_language(C)
+  vpflip_newlib_libm(vpflip_newlib_libm)
+  add_executable(vpflip_flight_host_newlib host_main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../flight_main.cpp
+    $<TARGET_OBJECTS:vpflip_flight_host_common>)
+  # Linked ahead of glibc's libm: the archive's sinf, expf, ... resolve the flight code's calls.
+  target_link_libraries(vpflip_flight_host_newlib PRIVATE vpflip_newlib_libm Eigen3::Eigen)
+  vpflip_flight_arithmetic(vpflip_flight_host_newlib)
+  target_compile_options(vpflip_flight_host_newlib PRIVATE ${VPFLIP_HOST_FLAGS})
+endif()

@@ -9,8 +9,8 @@
 int main(int argc, char** argv) {
   vpflip_embedded::Printer out([](const char* text) { std::fputs(text, stdout); });
   out.text("vpflip-embedded host begin").end_line();
-  const bool trace = argc > 1 && std::strcmp(argv[1], "trace") == 0;
-  const int code = vpflip_embedded::run_flight(out, trace);
+  const int code = vpflip_embedded::run_flight(
+      out, argc > 1 ? vpflip_embedded::flight_mode(argv[1]) : vpflip_embedded::FlightMode::kFull);
   out.status(code == 0);
   return code;
 }

@@ -82,8 +82,11 @@ CareStatus run_newton(Workspace<N, M, S>& w, const CareOptions& o, CareReport& r
   bool last_was_chord = false;
   S previous = kInf<S>;
   for (;;) {
-    if (last_was_chord && w.residual > S(kChordStale) * previous) w.factor_stale = true;
     if (w.residual <= target) return CareStatus::kOk;
+    // A chord step that reached the target did its work, however little it had to contract
+    // (in float the warm start is often within a few times the target); one that did not, and
+    // contracted by less than kChordStale, predicts a stale factorization.
+    if (last_was_chord && w.residual > S(kChordStale) * previous) w.factor_stale = true;
     if (last_was_chord && w.residual > S(kChordReduction) * previous) {
       if (w.residual > previous) {  // the stale operator made it worse: undo the step
         w.Xc -= w.D;
