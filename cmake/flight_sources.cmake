@@ -12,6 +12,7 @@ set(VPFLIP_FLIGHT_NOEXCEPT_SOURCES
   model/euler.cpp
   model/sdc.cpp
   model/paper_so3.cpp
+  model/so3_sdc.cpp
   linalg/dense_lu.cpp
   riccati/lyapunov_kron.cpp
   riccati/care_solver.cpp
@@ -26,4 +27,6 @@ set(VPFLIP_FLIGHT_NOEXCEPT_SOURCES
   control/attitude_sdre.cpp
   control/regulation_config.cpp
   control/geometric_sdre.cpp
+  control/gpgv.cpp
+  control/so3_sdre.cpp
 )

@@ -3,12 +3,15 @@
 // every step into a status; a valid one solves as on the host. Exit code 0 when every check
 // holds; each failed check prints its line.
 #include <vpflip/control/geometric_sdre.hpp>
+#include <vpflip/control/gpgv.hpp>
+#include <vpflip/control/so3_sdre.hpp>
 #include <vpflip/riccati/care.hpp>
 
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #if defined(__cpp_exceptions)
 #error "this test must be compiled with -fno-exceptions"
@@ -93,30 +96,37 @@ void sizes_out_of_range_are_named() {
 
 }  // namespace
 
-// The geometric controller without exceptions: a refused configuration and a bad measurement
-// are status values; a valid one flies a hover step.
-template <class S>
+// A regulation controller without exceptions (the paper's geometric SDRE, the SO(3) SDRE, GPGV):
+// a refused configuration and a bad measurement are status values; a valid one flies a hover
+// step. GPGV sees the Euler states only: a non-rotation R is no measurement of its.
+template <template <class> class Controller, class S>
 void controller_reports_refusals_as_status_values() {
   const vpflip::QuadrotorParams p = vpflip::QuadrotorParams::paper();
   vpflip::control::RegulationConfig bad = vpflip::control::RegulationConfig::paper();
   bad.e_R_floor = -1.0;
-  vpflip::control::GeometricSdreControllerT<S> refused(p, bad);
+  Controller<S> refused(p, bad);
   CHECK(!refused.config_error().ok());
   CHECK(std::strcmp(refused.config_error().quantity, "e_R_floor") == 0);
   vpflip::control::MeasurementT<S> m;
   vpflip::control::ControlOutputT<S> out;
   CHECK(refused.try_update(S(0), m, out) == vpflip::control::ControlStatus::kInvalidConfiguration);
 
-  vpflip::control::GeometricSdreControllerT<S> c(p, vpflip::control::RegulationConfig::paper());
+  Controller<S> c(p, vpflip::control::RegulationConfig::paper());
   CHECK(c.config_error().ok());
   CHECK(c.try_update(S(0), m, out) == vpflip::control::ControlStatus::kOk);
   CHECK(out.care_status == vpflip::CareStatus::kOk);
   CHECK(out.wrench.allFinite());
-  m.omega(1) = std::numeric_limits<S>::quiet_NaN();
+  constexpr bool euler_only = std::is_same_v<Controller<S>, vpflip::control::GpgvControllerT<S>>;
+  m.x(vpflip::kEulerRate) = std::numeric_limits<S>::quiet_NaN();
   CHECK(c.try_update(S(0), m, out) == vpflip::control::ControlStatus::kInvalidMeasurement);
+  m.x(vpflip::kEulerRate) = S(0);
+  m.omega(1) = std::numeric_limits<S>::quiet_NaN();
+  CHECK(c.try_update(S(0), m, out) == (euler_only ? vpflip::control::ControlStatus::kOk
+                                                  : vpflip::control::ControlStatus::kInvalidMeasurement));
   m.omega(1) = S(0);
   m.R(0, 0) = S(2);  // not a rotation
-  CHECK(c.try_update(S(0), m, out) == vpflip::control::ControlStatus::kInvalidMeasurement);
+  CHECK(c.try_update(S(0), m, out) == (euler_only ? vpflip::control::ControlStatus::kOk
+                                                  : vpflip::control::ControlStatus::kInvalidMeasurement));
 }
 
 int main() {
@@ -125,8 +135,15 @@ int main() {
   valid_solver_solves_the_hover_problem<float>();
   valid_solver_solves_the_hover_problem<double>();
   sizes_out_of_range_are_named();
-  controller_reports_refusals_as_status_values<float>();
-  controller_reports_refusals_as_status_values<double>();
+  using vpflip::control::GeometricSdreControllerT;
+  using vpflip::control::GpgvControllerT;
+  using vpflip::control::So3SdreControllerT;
+  controller_reports_refusals_as_status_values<GeometricSdreControllerT, float>();
+  controller_reports_refusals_as_status_values<GeometricSdreControllerT, double>();
+  controller_reports_refusals_as_status_values<So3SdreControllerT, float>();
+  controller_reports_refusals_as_status_values<So3SdreControllerT, double>();
+  controller_reports_refusals_as_status_values<GpgvControllerT, float>();
+  controller_reports_refusals_as_status_values<GpgvControllerT, double>();
   std::printf("%s: %d failed checks\n", failures == 0 ? "PASSED" : "FAILED", failures);
   return failures == 0 ? 0 : 1;
 }

@@ -4,37 +4,68 @@
 
 namespace vpflip::control {
 
-So3SdreController::So3SdreController(const QuadrotorParams& params, const RegulationConfig& config)
-    : inertia_(params.inertia), config_(config), outer_(params, config), sdre_(params, config.attitude) {}
+template <class S>
+So3SdreControllerT<S>::So3SdreControllerT(const QuadrotorParams& params, const RegulationConfig& config)
+    : inertia_(params.inertia.cast<S>()),
+      config_(config),
+      outer_(params, config),
+      sdre_(params, config.attitude),
+      error_(first_error(outer_.config_error(), sdre_.config_error())) {}
 
-void So3SdreController::update(double t, const Measurement& m, ControlOutput& out) {
-  require_valid_measurement(t, m.x, m.R, m.omega);
-  outer_.update(t, m.x, m.R, out);  // eq. 24, R_d (section 3 or the geodesic flip), thrust
-  const DesiredAttitudeOutput& d = outer_.desired();
-  set_attitude_errors(m.R, m.omega, d.Omega_d, config_.e_R_floor, out);  // logged errors
+template <class S>
+void So3SdreControllerT<S>::step(S t, const Input& m, Output& out) noexcept {
+  // The measurement is valid and the configuration accepted: the outer loop cannot refuse.
+  outer_.try_update(t, m.x, m.R, out);  // eq. 24, R_d (section 3 or the geodesic flip), thrust
+  const DesiredAttitudeOutputT<S>& d = outer_.desired();
+  try_set_attitude_errors<S>(m.R, m.omega, d.Omega_d, outer_.e_R_floor(), out);  // logged errors
 
-  So3ErrorPoint p;
+  So3ErrorPointT<S> p;
   p.R = m.R;
   p.R_d = out.R_d;
   p.Omega = m.omega;
   p.Omega_d = d.Omega_d;
   p.Omega_d_dot = d.Omega_d_dot;
-  Vec6 e;
-  e << so3::lee_attitude_error(m.R, out.R_d), out.e_Omega;
+  Vec6T<S> e;
+  e.template head<3>() = so3::lee_attitude_error<S>(m.R, out.R_d);
+  e.template tail<3>() = out.e_Omega;
 
-  // The pair exists at every finite state (no Euler angle in it); a non-finite measurement has none.
-  out.sdc_singular = !e.allFinite() || !m.omega.allFinite() || !m.R.allFinite();
+  // The pair exists at every finite state (no Euler angle in it); a non-finite error has none.
+  out.sdc_singular = !e.allFinite();
   if (out.sdc_singular) {
     out.care_status = CareStatus::kNotSolved;
     out.care_iterations = 0;
     out.gain_held = true;
-    out.controllability = 0.0;
-    out.wrench.segment<3>(kTauPhi).setZero();
+    out.controllability = S(0);
+    out.wrench.template segment<3>(kTauPhi).setZero();
     return;
   }
-  const SDCPair sdc = so3_attitude_sdc(inertia_, p);
-  out.controllability = controllability_sigma_min(sdc);
-  out.wrench.segment<3>(kTauPhi) = so3_feedforward_torque(inertia_, p) + sdre_.update(sdc, e, out);
+  const SDCPairT<S> sdc = so3_attitude_sdc<S>(inertia_, p);
+  out.controllability = controllability_sigma_min<S>(sdc);
+  out.wrench.template segment<3>(kTauPhi) = so3_feedforward_torque<S>(inertia_, p) + sdre_.update(sdc, e, out);
 }
+
+template <class S>
+ControlStatus So3SdreControllerT<S>::try_update(S t, const Input& m, Output& out) noexcept {
+  if (!error_.ok()) return ControlStatus::kInvalidConfiguration;
+  if (!is_valid_measurement<S>(t, m.x, m.R, m.omega)) return ControlStatus::kInvalidMeasurement;
+  step(t, m, out);
+  return ControlStatus::kOk;
+}
+
+#if VPFLIP_HAS_EXCEPTIONS
+template <class S>
+void So3SdreControllerT<S>::update(S t, const Input& m, Output& out) {
+  if (!is_valid_measurement<S>(t, m.x, m.R, m.omega)) {
+    require_valid_measurement(double(t), State(m.x.template cast<double>()),
+                              Mat3(m.R.template cast<double>()), Vec3(m.omega.template cast<double>()));
+    // Valid in double but not in S (a rotation within double's tolerance, not S's).
+    so3::require_rotation<S>("R", m.R);
+  }
+  step(t, m, out);
+}
+#endif
+
+template class So3SdreControllerT<float>;
+template class So3SdreControllerT<double>;
 
 }  // namespace vpflip::control

@@ -5,40 +5,65 @@
 /// errors [e_R; e_Omega] with the rigid body's SDC pair on SO(3) (model/so3_sdc.hpp) solved at
 /// every step. With the geodesic flip profile it flies any axis and any angle.
 
+#include <vpflip/config_error.hpp>
+#include <vpflip/control/attitude_sdre.hpp>
 #include <vpflip/control/controller.hpp>
 #include <vpflip/control/regulation_config.hpp>
+#include <vpflip/detail/exceptions.hpp>
 #include <vpflip/params.hpp>
 #include <vpflip/riccati.hpp>
 #include <vpflip/types.hpp>
 
 namespace vpflip::control {
 
-/// PX4 style: construct once (all workspace inside), then one update() per control period;
-/// update() allocates nothing and throws only for a measurement with a non-finite entry or R
-/// not a rotation (InvalidArgument, require_valid_measurement). A failed Riccati solve (e.g. at an attitude
-/// error of pi / 2 about the error axis, where E loses rank and (A, B) is not stabilizable)
-/// keeps the last good gain and flags the step.
-class So3SdreController {
+/// The SO(3) SDRE in the scalar S (the configuration stays in double and is rounded once).
+/// PX4 style: construct once (all workspace inside), then one update per control period; the
+/// step allocates nothing. A failed Riccati solve (e.g. at an attitude error of pi / 2 about the
+/// error axis, where E loses rank and (A, B) is not stabilizable) keeps the last good gain and
+/// flags the step.
+template <class S>
+class So3SdreControllerT {
  public:
+  using Output = ControlOutputT<S>;
+  using Input = MeasurementT<S>;
   /// Uses config.attitude's Q (on [e_R; e_Omega], Lee's e_R) and R (on the feedback torque).
-  So3SdreController(const QuadrotorParams& params, const RegulationConfig& config);
+  /// With exceptions, throws for a refused configuration; without, keeps it in config_error().
+  So3SdreControllerT(const QuadrotorParams& params, const RegulationConfig& config);
 
-  /// One control step (the controller concept). m.omega must be the body rate (every plant
-  /// but the paper's eq. 7 gives it). Writes every field of `out`; e_R is logged with the
-  /// section-3 formula like every controller, the feedback uses Lee's 1/2 vee(R_d^T R - R^T R_d).
-  /// tau = tau_ff - K [e_R; e_Omega], K = R_o^-1 B^T X of the step's CARE.
-  void update(double t, const Measurement& m, ControlOutput& out);
+  /// One control step that never throws: kOk (every field of out written),
+  /// kInvalidMeasurement (a non-finite entry or R not a rotation: out untouched) or
+  /// kInvalidConfiguration. m.omega must be the body rate (every plant but the paper's eq. 7
+  /// gives it). e_R is logged with the section-3 formula like every controller, the feedback
+  /// uses Lee's 1/2 vee(R_d^T R - R^T R_d); tau = tau_ff - K [e_R; e_Omega], K = R_o^-1 B^T X
+  /// of the step's CARE.
+  ControlStatus try_update(S t, const Input& m, Output& out) noexcept;
+
+#if VPFLIP_HAS_EXCEPTIONS
+  /// One control step (the controller concept): try_update, with InvalidArgument naming a
+  /// refused measurement (require_valid_measurement).
+  void update(S t, const Input& m, Output& out);
+#endif
 
   /// Forget the last good gain.
   void reset() { sdre_.reset(); }
   const RegulationConfig& config() const { return config_; }
-  const Mat36& gain() const { return sdre_.gain(); }
+  const Mat36T<S>& gain() const { return sdre_.gain(); }
+  /// The first refusal of the configuration (ok() when none).
+  const ConfigError& config_error() const { return error_; }
 
  private:
-  Vec3 inertia_;
+  // The step for a valid measurement and an accepted configuration.
+  void step(S t, const Input& m, Output& out) noexcept;
+
+  Vec3T<S> inertia_;
   RegulationConfig config_;
-  RegulationOuterLoop outer_;
-  AttitudeSdre sdre_;  ///< the CARE and the last good gain (solved with the SO(3) pair)
+  RegulationOuterLoopT<S> outer_;
+  AttitudeSdreT<S> sdre_;  ///< the CARE and the last good gain (solved with the SO(3) pair)
+  ConfigError error_;
 };
+using So3SdreController = So3SdreControllerT<double>;
+
+extern template class So3SdreControllerT<float>;
+extern template class So3SdreControllerT<double>;
 
 }  // namespace vpflip::control

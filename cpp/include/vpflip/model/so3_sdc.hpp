@@ -18,30 +18,39 @@
 
 namespace vpflip {
 
-/// The attitude, rates and desired motion the pair is evaluated at.
-struct So3ErrorPoint {
-  Mat3 R = Mat3::Identity();       ///< attitude, body to inertial [-]
-  Mat3 R_d = Mat3::Identity();     ///< desired attitude [-]
-  Vec3 Omega = Vec3::Zero();       ///< body rate [rad/s]
-  Vec3 Omega_d = Vec3::Zero();     ///< desired body rate (of R_d) [rad/s]
-  Vec3 Omega_d_dot = Vec3::Zero(); ///< its derivative [rad/s^2]
+/// The attitude, rates and desired motion the pair is evaluated at, in the scalar S.
+template <class S>
+struct So3ErrorPointT {
+  Mat3T<S> R = Mat3T<S>::Identity();       ///< attitude, body to inertial [-]
+  Mat3T<S> R_d = Mat3T<S>::Identity();     ///< desired attitude [-]
+  Vec3T<S> Omega = Vec3T<S>::Zero();       ///< body rate [rad/s]
+  Vec3T<S> Omega_d = Vec3T<S>::Zero();     ///< desired body rate (of R_d) [rad/s]
+  Vec3T<S> Omega_d_dot = Vec3T<S>::Zero(); ///< its derivative [rad/s^2]
 };
+using So3ErrorPoint = So3ErrorPointT<double>;
+
+// The functions below are instantiated for float and double (so3_sdc.cpp); S is deduced from
+// the arguments, which must be plain matrices of S.
 
 /// E(R, R_d) = 1/2 (tr(R^T R_d) I - R^T R_d): de_R/dt = E e_Omega [-]. Its singular values
 /// are |cos a| (along the error's axis) and |cos(a / 2)| (twice) for an error of angle a: rank 2
 /// at a = pi / 2, rank 1 at a = pi.
-Mat3 lee_error_kinematics(const Mat3& R, const Mat3& R_d);
+template <class S>
+Mat3T<S> lee_error_kinematics(const Mat3T<S>& R, const Mat3T<S>& R_d);
 
 /// The pair (A, B) above at `p` for the principal inertia `inertia` [kg m^2].
-SDCPair so3_attitude_sdc(const Vec3& inertia, const So3ErrorPoint& p);
+template <class S>
+SDCPairT<S> so3_attitude_sdc(const Vec3T<S>& inertia, const So3ErrorPointT<S>& p);
 
 /// tau_ff above [N m]: the torque that keeps e_Omega's dynamics free of terms not proportional
 /// to e_Omega (zero when Omega_d and its derivative are).
-Vec3 so3_feedforward_torque(const Vec3& inertia, const So3ErrorPoint& p);
+template <class S>
+Vec3T<S> so3_feedforward_torque(const Vec3T<S>& inertia, const So3ErrorPointT<S>& p);
 
 /// The exact error rates (de_R/dt, de_Omega/dt) of the rigid body under the torque tau [N m],
 /// from the kinematics and Euler's equation directly (no SDC form): what the pair must match.
-Vec6 so3_error_rates(const Vec3& inertia, const So3ErrorPoint& p, const Vec3& tau);
+template <class S>
+Vec6T<S> so3_error_rates(const Vec3T<S>& inertia, const So3ErrorPointT<S>& p, const Vec3T<S>& tau);
 
 /// sigma_min of the 6 x 6 matrix [B, AB] [-]. For the attitude pairs here (A's upper right
 /// block is the only path from u to the first three states) the pair is controllable iff it
@@ -49,6 +58,7 @@ Vec6 so3_error_rates(const Vec3& inertia, const So3ErrorPoint& p, const Vec3& ta
 /// so3_attitude_sdc's shape (A = [[0, E], [0, A22]], B = [0; D], D diagonal) it is the root of a
 /// 3 x 3 Schur complement's least eigenvalue (Newton, derivation in the source); any other pair,
 /// or a step that does not settle, gets the 6 x 6 Gram matrix's eigenvalues.
-double controllability_sigma_min(const SDCPair& pair);
+template <class S>
+S controllability_sigma_min(const SDCPairT<S>& pair);
 
 }  // namespace vpflip
