@@ -4,10 +4,10 @@
 // the allocation): every period calls it, period kMeasuredStep on painted stack. The host builds
 // the same file in float (the bit-for-bit twin) and, with VPFLIP_FLIGHT_DOUBLE, in double.
 // In trace mode (semihosting command line "trace", tools/embedded_report.py) the image stops
-// after kTraceSteps periods, so that QEMU's execution trace stays small; dump mode flies as many
-// and prints each step's commanded wrench, the errors it came from (as IEEE bits) and its Riccati
-// iterations, so that the
-// first step where two builds part can be found (tools/embedded_report.py, docs/embedded.md).
+// after kTraceSteps periods, so that QEMU's execution trace stays small. Dump mode ("dump") flies
+// the whole flight and prints each step's commanded wrench, the errors it came from (as IEEE
+// bits) and its Riccati iterations, so that the first step where two builds part can be found
+// (tools/embedded_report.py, docs/embedded.md).
 #include <cstdint>
 #include <cstring>
 #include <new>

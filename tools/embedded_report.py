@@ -358,13 +358,15 @@ def parse_output(output: str) -> tuple[dict, dict, str | None]:
 
 
 def dump_steps(output: str) -> list[dict[str, str]]:
-    """Dump mode's output: per control step, its printed fields' IEEE bits."""
+    """Dump mode's output: per control step, its printed fields (floats as their IEEE bits,
+    counts as decimals)."""
     steps: list[dict[str, str]] = []
     for line in output.splitlines():
         fields = line.split()
         if len(fields) == 2 and fields[0] == "step":
             steps.append({})
-        elif steps and len(fields) >= 4 and fields[0] == "metric" and fields[2] in ("f32", "f64"):
+        elif (steps and len(fields) >= 4 and fields[0] == "metric" and fields[2] in ("f32", "f64", "u32")
+              and fields[1] not in TARGET_METRICS):  # the target's own lines follow the last step
             steps[-1][fields[1]] = fields[3]
     return steps
 

@@ -27,7 +27,7 @@ endforeach()
 target_compile_definitions(vpflip_flight_host_double PRIVATE VPFLIP_FLIGHT_DOUBLE)
 
 # The float twin with the float functions from newlib's sources (../newlib_libm.cmake): its printed
-# floats must equal those of the image built the same way (report.json's libm_src_differs).
+# floats must equal those of the image built the same way (report.json's libm_src).
 include(${CMAKE_CURRENT_SOURCE_DIR}/../newlib_libm.cmake)
 if(VPFLIP_NEWLIB_LIBM_DIR)
   enable_language(C)

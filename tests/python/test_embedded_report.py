@@ -27,7 +27,8 @@ def _dump(steps: list[dict[str, float]]) -> str:
     for k, fields in enumerate(steps):
         lines.append(f"step {k}")
         lines += [f"metric {name} f32 {_bits(v)} ~{v:e}" for name, v in fields.items()]
-    return "\n".join(lines + ["status ok"]) + "\n"
+    # The target's own lines follow the last step (embedded/flight_main.cpp): not a step's.
+    return "\n".join(lines + ["metric stack_bytes_step u32 1216", "status ok"]) + "\n"
 
 
 def test_printed_floats_are_read_from_their_bits_not_the_decimal_hint():
@@ -52,6 +53,13 @@ def test_one_ulp_names_its_step_and_field():
     other[1]["e_R.1"] = struct.unpack("<f", struct.pack("<I", int(_bits(0.24), 16) + 1))[0]
     diff = tool.first_difference(tool.dump_steps(_dump(run)), tool.dump_steps(_dump(other)))
     assert diff == {"step": 1, "fields": ["e_R.1"]}
+
+
+def test_a_different_iteration_count_is_a_difference():
+    tool = _tool()
+    a = tool.dump_steps("step 0\nmetric wrench.0 f32 0x40a00000 ~5\nmetric care_iterations u32 1\n")
+    b = tool.dump_steps("step 0\nmetric wrench.0 f32 0x40a00000 ~5\nmetric care_iterations u32 2\n")
+    assert tool.first_difference(a, b) == {"step": 0, "fields": ["care_iterations"]}
 
 
 def test_a_run_that_stopped_early_differs():
