@@ -184,8 +184,9 @@ def static_stack_bound(ci_files: list[Path], root: str) -> dict:
     }
 
 
-def qemu_command(qemu: str, elf: Path, trace: bool = False, arguments: str = "") -> list[str]:
-    config = "enable=on,target=native" + (TRACE_ARGUMENTS if trace else arguments)
+def qemu_command(qemu: str, elf: Path, arguments: str = "") -> list[str]:
+    """QEMU's command for the image; `arguments`: the semihosting command line's tail (a mode)."""
+    config = "enable=on,target=native" + arguments
     return [qemu, "-M", "mps2-an500", "-nographic", "-semihosting-config", config, "-kernel", str(elf)]
 
 
@@ -232,7 +233,7 @@ def step_instructions(qemu: str, nm: str, objdump: str, elf: Path, build: Path, 
     step = table[STEP_SYMBOL][0]
     callers = [table[name] for name in CALLER_SYMBOLS]
     log = build / "qemu_exec.log"
-    command = qemu_command(qemu, elf, trace=True) + ["-singlestep", "-d", "exec,nochain", "-D", str(log)]
+    command = qemu_command(qemu, elf, TRACE_ARGUMENTS) + ["-singlestep", "-d", "exec,nochain", "-D", str(log)]
     subprocess.run(command, capture_output=True, timeout=timeout, stdin=subprocess.DEVNULL)
     pc_field = re.compile(r"^Trace \d+: 0x[0-9a-f]+ \[[0-9a-f]+/([0-9a-f]+)/")
     counts, inside = [], None
@@ -488,6 +489,7 @@ def main() -> int:
         _, prebuilt_dump = run_image(args.qemu, build / IMAGE, args.timeout, DUMP_ARGUMENTS)
         libm_src = libm_src_comparison(args.qemu, build, args.host_newlib_binary, args.host_binary,
                                        dump_steps(prebuilt_dump), args.timeout)
+    arm_flip = flip_estimate(arm_count, host)
     flight = {k: v for k, v in values.items() if k not in TARGET_METRICS}
     flight_bits = {k: v for k, v in bits.items() if k not in TARGET_METRICS}
     host_flight = None if host is None else {k: v for k, v in host["values"].items() if k not in TARGET_METRICS}
@@ -524,8 +526,8 @@ def main() -> int:
         "stack_bytes_step_host_double": None if host_double is None else host_double["values"].get("stack_bytes_step"),
         # Counted on the target's own instruction set (Thumb-2), for the cycle estimate.
         "arm_instructions_per_step_qemu": arm_count,
-        "arm_instructions_per_step_flip_estimate": flip_estimate(arm_count, host),
-        "m7_cycle_estimate": cycle_estimate(arm_count, flip_estimate(arm_count, host)),
+        "arm_instructions_per_step_flip_estimate": arm_flip,
+        "m7_cycle_estimate": cycle_estimate(arm_count, arm_flip),
         "image": {"sections": {name: sections[name] for name in FLASH_SECTIONS + RAM_SECTIONS if name in sections}},
         "controller": controller,
         "harness": split["harness"],

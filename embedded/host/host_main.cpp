@@ -1,7 +1,6 @@
 // The host's run of the image's flight: the same lines on standard output, main's verdict as the
 // exit status.
 #include <cstdio>
-#include <cstring>
 
 #include "flight.hpp"
 #include "printer.hpp"

@@ -169,7 +169,7 @@ TEST(CareFloat, WarmNewtonKleinmanFollowsAFlipAtOneKilohertz) {
   CareSolverFloat warm;
   CareSolver reference;
   double worst_residual = 0.0, worst_x_error = 0.0;
-  int not_warm = 0, fallbacks = 0, max_steps = 0;
+  int not_warm = 0, fallbacks = 0, max_steps = 0, factorizations = 0;
   for (std::size_t k = 0; k < seq.size(); ++k) {
     const Problem p = rounded(seq[k]);
     const FloatSolution f = solve_float(warm, p);
@@ -181,16 +181,22 @@ TEST(CareFloat, WarmNewtonKleinmanFollowsAFlipAtOneKilohertz) {
       not_warm += warm.report().method != CareMethod::kNewtonKleinman;
       fallbacks += warm.report().fell_back;
       max_steps = std::max(max_steps, warm.report().iterations);
+      factorizations += warm.report().factorizations;
     }
   }
   std::printf("float CARE along a 1 kHz flip: worst residual %.3g, worst X error %.3g, "
-              "%d cold steps after the first, %d fallbacks, at most %d Newton steps\n",
-              worst_residual, worst_x_error, not_warm, fallbacks, max_steps);
+              "%d cold steps after the first, %d fallbacks, at most %d Newton steps, "
+              "%d Lyapunov factorizations in 999 warm solves\n",
+              worst_residual, worst_x_error, not_warm, fallbacks, max_steps, factorizations);
   EXPECT_LE(worst_residual, 2e-4);
   EXPECT_LE(worst_x_error, 1e-3);
   EXPECT_EQ(not_warm, 0);
   EXPECT_EQ(fallbacks, 0);
   EXPECT_LE(max_steps, 8);
+  // A chord step that reached the target keeps the factorization (care_newton.cpp): in float
+  // the warm start is often within a few times the target, and refactoring after each such step
+  // made the 21 x 21 LU a fifth of the flight step.
+  EXPECT_LT(factorizations, 50);  // 12 measured; 266 under the old rule
 }
 
 TEST(CareFloat, IllPosedProblemsAreRefusedAsInDouble) {
