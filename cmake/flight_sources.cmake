@@ -7,6 +7,7 @@ set(VPFLIP_FLIGHT_NOEXCEPT_SOURCES
   config_error.cpp
   params.cpp
   so3.cpp
+  hermite_table.cpp
   allocation.cpp
   allocation_solve.cpp
   model/euler.cpp
@@ -29,4 +30,6 @@ set(VPFLIP_FLIGHT_NOEXCEPT_SOURCES
   control/geometric_sdre.cpp
   control/gpgv.cpp
   control/so3_sdre.cpp
+  control/lee.cpp
+  control/sddre_tracker_view.cpp
 )

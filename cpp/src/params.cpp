@@ -19,22 +19,69 @@ QuadrotorParams QuadrotorParams::paper(KLiftReading k_reading) {
   return p;
 }
 
-namespace {
-bool positive(double v) { return std::isfinite(v) && v > 0.0; }
-bool nonnegative(double v) { return std::isfinite(v) && v >= 0.0; }
-}  // namespace
-
-bool QuadrotorParams::valid() const noexcept {
-  // The checks of validate(), in its order.
+ConfigError QuadrotorParams::check() const noexcept {
+  // The checks of validate(), in its order, with its names. A table and one loop: the checks
+  // written out inline cost the flight image 4 kB of flash.
+  enum class Rule { kPositive, kNonnegative, kAtLeastOne, kNegative };
+  struct Check {
+    const char* name;
+    double value;
+    Rule rule;
+  };
   const double ix = inertia.x(), iy = inertia.y(), iz = inertia.z();
-  return positive(arm_length) && positive(rotor_radius) && positive(k_lift) && positive(ix) &&
-         positive(iy) && positive(iz) && positive(mass) && nonnegative(drag.x()) &&
-         nonnegative(drag.y()) && nonnegative(drag.z()) && positive(gravity) &&
-         positive(air_density) && positive(omega_min) && positive(omega_ss) && num_blades >= 1 &&
-         positive(chord) && positive(lift_slope) && positive(alpha_max) && std::isfinite(alpha_min) &&
-         alpha_min < 0.0 && nonnegative(inflow_velocity) &&
-         !(ix > iy + iz || iy > ix + iz || iz > ix + iy);
+  const Check checks[] = {
+      {"arm_length [m]", arm_length, Rule::kPositive},
+      {"rotor_radius [m]", rotor_radius, Rule::kPositive},
+      {"k_lift [N s^2/rad^2]", k_lift, Rule::kPositive},
+      {"inertia Ixx [kg m^2]", ix, Rule::kPositive},
+      {"inertia Iyy [kg m^2]", iy, Rule::kPositive},
+      {"inertia Izz [kg m^2]", iz, Rule::kPositive},
+      {"mass [kg]", mass, Rule::kPositive},
+      {"drag Dx [kg/s]", drag.x(), Rule::kNonnegative},
+      {"drag Dy [kg/s]", drag.y(), Rule::kNonnegative},
+      {"drag Dz [kg/s]", drag.z(), Rule::kNonnegative},
+      {"gravity [m/s^2]", gravity, Rule::kPositive},
+      {"air_density [kg/m^3]", air_density, Rule::kPositive},
+      {"omega_min [rad/s]", omega_min, Rule::kPositive},
+      {"omega_ss [rad/s]", omega_ss, Rule::kPositive},
+      {"num_blades", double(num_blades), Rule::kAtLeastOne},
+      {"chord [m]", chord, Rule::kPositive},
+      {"lift_slope [1/rad]", lift_slope, Rule::kPositive},
+      {"alpha_max [rad]", alpha_max, Rule::kPositive},
+      {"alpha_min [rad]", alpha_min, Rule::kNegative},
+      {"inflow_velocity [m/s]", inflow_velocity, Rule::kNonnegative},
+  };
+  for (const Check& c : checks) {
+    ConfigError e;
+    switch (c.rule) {
+      case Rule::kPositive:
+        e = check_positive(c.name, c.value);
+        break;
+      case Rule::kNonnegative:
+        e = check_nonnegative(c.name, c.value);
+        break;
+      case Rule::kAtLeastOne:
+        if (!(c.value >= 1.0)) e = ConfigError{c.name, "must be >= 1", c.value};
+        break;
+      case Rule::kNegative:
+        e = first_error(check_finite(c.name, c.value),
+                        c.value < 0.0 || !std::isfinite(c.value)
+                            ? ConfigError{}
+                            : ConfigError{c.name, "must be < 0 (blades must reverse thrust)", c.value});
+        break;
+    }
+    if (!e.ok()) return e;
+  }
+  // The triangle inequality of the principal moments (validate()'s last check), naming the
+  // moment that exceeds the sum of the other two.
+  const char* triangle = "must not exceed the sum of the other two moments (triangle inequality)";
+  if (ix > iy + iz) return ConfigError{"inertia Ixx [kg m^2]", triangle, ix};
+  if (iy > ix + iz) return ConfigError{"inertia Iyy [kg m^2]", triangle, iy};
+  if (iz > ix + iy) return ConfigError{"inertia Izz [kg m^2]", triangle, iz};
+  return ConfigError{};
 }
+
+bool QuadrotorParams::valid() const noexcept { return check().ok(); }
 
 #if VPFLIP_HAS_EXCEPTIONS
 void QuadrotorParams::validate() const {

@@ -10,14 +10,6 @@ namespace vpflip {
 
 namespace detail {
 
-std::size_t find_interval(const double* knots, std::size_t n, double t) {
-  // First knot > t, minus one; the last interval holds t = t_{n-1}.
-  const double* it = std::upper_bound(knots, knots + n, t);
-  std::size_t i = static_cast<std::size_t>(it - knots);
-  i = (i == 0) ? 0 : i - 1;
-  return std::min(i, n - 2);
-}
-
 double clamp_time(const char* what, double t, double t0, double tf) {
   if (t >= t0 && t <= tf) return t;
   const double tol = time_tolerance(t0, tf);
@@ -126,29 +118,19 @@ ReferenceTrajectory::ReferenceTrajectory(const Eigen::Ref<const Eigen::VectorXd>
   exact_derivatives_ = true;
 }
 
+HermiteTableT<double> ReferenceTrajectory::table() const noexcept {
+  // Row-major: one sample of the 12 states per row.
+  return {times_.data(), states_.data(), slopes_.data(), size(), kStateDim};
+}
+
 void ReferenceTrajectory::evaluate(double t, State& x, State& xdot) const {
   t = detail::clamp_time("reference", t, t_initial(), t_final());
-  const std::size_t n = size();
-  const std::size_t i = detail::find_interval(times_.data(), n, t);
-  const double h = times_(i + 1) - times_(i);
-  double c[4], dc[4];
-  detail::hermite_basis((t - times_(i)) / h, h, c, dc);
-  const auto y0 = states_.row(i).transpose();
-  const auto y1 = states_.row(i + 1).transpose();
-  const auto d0 = slopes_.row(i).transpose();
-  const auto d1 = slopes_.row(i + 1).transpose();
-  x = c[0] * y0 + c[1] * d0 + c[2] * y1 + c[3] * d1;
-  xdot = dc[0] * y0 + dc[1] * d0 + dc[2] * y1 + dc[3] * d1;
+  table().try_evaluate(t, x.data(), xdot.data());  // t is inside: it cannot refuse
 }
 
 void ReferenceTrajectory::evaluate(double t, State& x) const {
   t = detail::clamp_time("reference", t, t_initial(), t_final());
-  const std::size_t i = detail::find_interval(times_.data(), size(), t);
-  const double h = times_(i + 1) - times_(i);
-  double c[4], dc[4];
-  detail::hermite_basis((t - times_(i)) / h, h, c, dc);
-  x = c[0] * states_.row(i).transpose() + c[1] * slopes_.row(i).transpose() +
-      c[2] * states_.row(i + 1).transpose() + c[3] * slopes_.row(i + 1).transpose();
+  table().try_evaluate(t, x.data());
 }
 
 State ReferenceTrajectory::evaluate(double t) const {

@@ -4,6 +4,8 @@
 // holds; each failed check prints its line.
 #include <vpflip/control/geometric_sdre.hpp>
 #include <vpflip/control/gpgv.hpp>
+#include <vpflip/control/lee.hpp>
+#include <vpflip/control/sddre_tracker_view.hpp>
 #include <vpflip/control/so3_sdre.hpp>
 #include <vpflip/riccati/care.hpp>
 
@@ -96,7 +98,8 @@ void sizes_out_of_range_are_named() {
 
 }  // namespace
 
-// A regulation controller without exceptions (the paper's geometric SDRE, the SO(3) SDRE, GPGV):
+// A regulation controller without exceptions (the paper's geometric SDRE, the SO(3) SDRE, GPGV,
+// Lee's):
 // a refused configuration and a bad measurement are status values; a valid one flies a hover
 // step. GPGV sees the Euler states only: a non-rotation R is no measurement of its.
 template <template <class> class Controller, class S>
@@ -129,6 +132,65 @@ void controller_reports_refusals_as_status_values() {
                                                   : vpflip::control::ControlStatus::kInvalidMeasurement));
 }
 
+// Lee's refusals beyond the shared ones: a gain, the vehicle, and a state so large that the
+// gains times it overflow S (a status, never a throw; out untouched).
+template <class S>
+void lee_reports_its_own_refusals() {
+  const vpflip::QuadrotorParams p = vpflip::QuadrotorParams::paper();
+  const vpflip::control::RegulationConfig c = vpflip::control::RegulationConfig::paper();
+  vpflip::control::LeeConfig gains;
+  gains.k_x(1) = -1.0;
+  const vpflip::control::LeeControllerT<S> bad_gain(p, c, gains);
+  CHECK(std::strcmp(bad_gain.config_error().quantity, "lee.k_x [N/m]") == 0);
+  CHECK(bad_gain.config_error().value == -1.0);
+  vpflip::QuadrotorParams heavy_z = p;
+  heavy_z.inertia.z() = 1.0;  // more than Ixx + Iyy
+  const vpflip::control::LeeControllerT<S> bad_params(heavy_z, c);
+  CHECK(std::strcmp(bad_params.config_error().quantity, "inertia Izz [kg m^2]") == 0);
+
+  vpflip::control::LeeControllerT<S> lee(p, c);
+  CHECK(lee.config_error().ok());
+  CHECK(lee.gains().is_resolved());
+  vpflip::control::MeasurementT<S> m;
+  m.x(vpflip::kPosition) = std::numeric_limits<S>::max() / S(2);
+  vpflip::control::ControlOutputT<S> out;
+  out.wrench.setConstant(S(7));
+  CHECK(lee.try_update(S(0), m, out) == vpflip::control::ControlStatus::kOverflow);
+  CHECK(out.wrench(0) == S(7));
+}
+
+// The SDDRE tracker's forward step over tables held in memory: zero gains along a hover
+// reference command the hover thrust m g and no torque; a time outside the tables, a table of
+// the wrong width and a bad weight are status values.
+template <class S>
+void tracker_view_reports_refusals_as_status_values() {
+  const vpflip::QuadrotorParams p = vpflip::QuadrotorParams::paper();
+  const S times[2] = {S(0), S(2)};
+  const S reference[2 * 12] = {};  // hovering at the origin
+  const S schedule[2 * 27] = {};   // K = 0, s = 0
+  vpflip::control::SddreTablesT<S> tables;
+  tables.reference = {times, reference, reference, 2, 12};
+  tables.translation = {times, schedule, schedule, 2, 27};
+  tables.attitude = {times, schedule, schedule, 2, 27};
+  const vpflip::Mat3 R = vpflip::Mat3::Identity();
+  const vpflip::control::SddreTrackerViewT<S> view(p, tables, R, R);
+  CHECK(view.config_error().ok());
+  vpflip::control::MeasurementT<S> m;
+  vpflip::control::ControlOutputT<S> out;
+  CHECK(view.try_update(S(1), m, out) == vpflip::control::ControlStatus::kOk);
+  CHECK(std::abs(double(out.wrench(0)) - p.mass * p.gravity) <= 1e-6 * p.mass * p.gravity);
+  CHECK(out.wrench.template tail<3>().isZero());
+  CHECK(view.try_update(S(2.5), m, out) == vpflip::control::ControlStatus::kInvalidMeasurement);
+
+  tables.attitude.width = 12;
+  const vpflip::control::SddreTrackerViewT<S> narrow(p, tables, R, R);
+  CHECK(std::strcmp(narrow.config_error().quantity, "SddreTrackerView: attitude table's width") == 0);
+  CHECK(narrow.try_update(S(1), m, out) == vpflip::control::ControlStatus::kInvalidConfiguration);
+  tables.attitude.width = 27;
+  const vpflip::control::SddreTrackerViewT<S> bad_weight(p, tables, R, -R);
+  CHECK(std::strcmp(bad_weight.config_error().quantity, "R_o") == 0);
+}
+
 int main() {
   refused_options_become_a_status<float>();
   refused_options_become_a_status<double>();
@@ -144,6 +206,13 @@ int main() {
   controller_reports_refusals_as_status_values<So3SdreControllerT, double>();
   controller_reports_refusals_as_status_values<GpgvControllerT, float>();
   controller_reports_refusals_as_status_values<GpgvControllerT, double>();
+  using vpflip::control::LeeControllerT;
+  controller_reports_refusals_as_status_values<LeeControllerT, float>();
+  controller_reports_refusals_as_status_values<LeeControllerT, double>();
+  lee_reports_its_own_refusals<float>();
+  lee_reports_its_own_refusals<double>();
+  tracker_view_reports_refusals_as_status_values<float>();
+  tracker_view_reports_refusals_as_status_values<double>();
   std::printf("%s: %d failed checks\n", failures == 0 ? "PASSED" : "FAILED", failures);
   return failures == 0 ? 0 : 1;
 }

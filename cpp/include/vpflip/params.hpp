@@ -4,6 +4,7 @@
 /// section 2 (K of eq. 8, sigma and the inflow ratio lambda of eq. 21, omega_min).
 /// Parameters are immutable once validated: controllers and models copy them at construction.
 
+#include <vpflip/config_error.hpp>
 #include <vpflip/detail/exceptions.hpp>
 #include <vpflip/types.hpp>
 
@@ -41,8 +42,10 @@ struct QuadrotorParams {
   /// The paper's vehicle (Tables 1 and 2), validated.
   static QuadrotorParams paper(KLiftReading k_reading = KLiftReading::kTable1);
 
-  /// True when every parameter passes the checks of validate() (never throws: the form a
-  /// build without exceptions validates with).
+  /// The first parameter validate() refuses, with validate()'s name for it (ok() when none):
+  /// the form a build without exceptions validates with. Never throws.
+  ConfigError check() const noexcept;
+  /// check().ok().
   bool valid() const noexcept;
 #if VPFLIP_HAS_EXCEPTIONS
   /// Throws InvalidArgument naming the first parameter that is not finite or out of range

@@ -15,6 +15,7 @@
 ///    three-argument constructor uses them for every column: O(h^4) everywhere.
 /// Evaluation allocates nothing (binary search on the knots, then the Hermite basis).
 
+#include <vpflip/hermite_table.hpp>
 #include <vpflip/types.hpp>
 
 #include <Eigen/Core>
@@ -24,31 +25,9 @@ namespace vpflip {
 
 namespace detail {
 
-/// Cubic Hermite basis on one interval of length h at tau = (t - t_i) / h in [0, 1]:
-/// y(t) = c[0] y_i + c[1] d_i + c[2] y_{i+1} + c[3] d_{i+1} (the slope weights include h), and
-/// y'(t) = dc[0] y_i + dc[1] d_i + dc[2] y_{i+1} + dc[3] d_{i+1}.
-inline void hermite_basis(double tau, double h, double c[4], double dc[4]) {
-  const double t2 = tau * tau, t3 = t2 * tau;
-  c[0] = 2.0 * t3 - 3.0 * t2 + 1.0;
-  c[1] = h * (t3 - 2.0 * t2 + tau);
-  c[2] = -2.0 * t3 + 3.0 * t2;
-  c[3] = h * (t3 - t2);
-  dc[0] = (6.0 * t2 - 6.0 * tau) / h;
-  dc[1] = 3.0 * t2 - 4.0 * tau + 1.0;
-  dc[2] = (-6.0 * t2 + 6.0 * tau) / h;
-  dc[3] = 3.0 * t2 - 2.0 * tau;
-}
-
-/// Index i of the knot interval [t_i, t_{i+1}] holding t (ascending knots, n >= 2); t must
-/// already be inside [t_0, t_{n-1}].
-std::size_t find_interval(const double* knots, std::size_t n, double t);
-
 /// Tolerance [s] by which t may lie outside [t0, tf] and still be accepted (clamped to the end):
 /// 1e-9 of the span (at least 1e-9 s), for the round-off of a fixed-step clock k * dt.
-inline double time_tolerance(double t0, double tf) {
-  const double span = tf - t0;
-  return 1e-9 * (span > 1.0 ? span : 1.0);
-}
+inline double time_tolerance(double t0, double tf) { return time_tolerance_in<double>(t0, tf); }
 
 /// Clamps t into [t0, tf] when it is outside by at most time_tolerance; otherwise throws
 /// InvalidArgument "<what>: t = ... s is outside [t0, tf] s".
@@ -89,6 +68,9 @@ class ReferenceTrajectory {
   const Samples& slopes() const { return slopes_; }
   /// True when the slopes came from the caller's derivatives.
   bool has_exact_derivatives() const { return exact_derivatives_; }
+  /// The samples and slopes as a Hermite table (width 12), valid while this trajectory lives
+  /// unmodified: what a flight computer's tracker evaluates (control/sddre_tracker_view.hpp).
+  HermiteTableT<double> table() const noexcept;
 
  private:
   void validate_and_store(const Eigen::Ref<const Eigen::VectorXd>& times,

@@ -31,7 +31,7 @@ void validate_weights(const char* q_name, const Mat6& Q, const char* r_name, con
 
 template <class S>
 ConfigError AttitudeSdreT<S>::check(const QuadrotorParams& params, const AttitudeSdreConfig& config) noexcept {
-  if (!params.valid()) return ConfigError{"QuadrotorParams", "must pass QuadrotorParams::validate()", 0.0};
+  if (const ConfigError p = params.check(); !p.ok()) return p;
   const ConfigError w = check_weights("Q_o", config.Q, "R_o", config.R);
   if (!w.ok()) return w;
   const ConfigError c = check_finite("attitude.singularity_cos [-]", config.singularity_cos);

@@ -38,11 +38,16 @@ void require_finite_measurement(double t, const State& x) {
   require_finite("state x", x);
 }
 
-void require_valid_measurement(double t, const State& x, const Mat3& R, const Vec3& omega) {
-  require_finite_measurement(t, x);
-  so3::require_rotation("R", R);
-  require_finite("omega [rad/s]", omega);
+template <class S>
+void require_valid_measurement(S t, const StateT<S>& x, const Mat3T<S>& R, const Vec3T<S>& omega) {
+  if (is_valid_measurement<S>(t, x, R, omega)) return;
+  require_finite_measurement(double(t), State(x.template cast<double>()));
+  so3::require_rotation<S>("R", R);
+  require_finite("omega [rad/s]", Vec3(omega.template cast<double>()));
 }
+template void require_valid_measurement<float>(float, const StateT<float>&, const Mat3T<float>&,
+                                               const Vec3T<float>&);
+template void require_valid_measurement<double>(double, const State&, const Mat3&, const Vec3&);
 
 void set_attitude_errors(const Mat3& R, const Vec3& omega, const Vec3& Omega_d, double e_R_floor,
                          ControlOutput& out) {

@@ -106,7 +106,7 @@ FlipSample FlipSchedule::sample(double t) const { return flip_sample<double>(*th
 template <class S>
 ConfigError DesiredAttitudeT<S>::check(const QuadrotorParams& params,
                                        const DesiredAttitudeConfig& config) noexcept {
-  if (!params.valid()) return ConfigError{"QuadrotorParams", "must pass QuadrotorParams::validate()", 0.0};
+  if (const ConfigError p = params.check(); !p.ok()) return p;
   return first_error(check_finite("psi_des [rad]", config.psi_des), config.flip.check());
 }
 

@@ -40,12 +40,7 @@ ControlStatus GeometricSdreControllerT<S>::try_update(S t, const Input& m, Outpu
 template <class S>
 void GeometricSdreControllerT<S>::update(S t, const StateT<S>& x, const Mat3T<S>& R, const Vec3T<S>& omega,
                                          Output& out) {
-  if (!is_valid_measurement<S>(t, x, R, omega)) {
-    require_valid_measurement(double(t), State(x.template cast<double>()), Mat3(R.template cast<double>()),
-                              Vec3(omega.template cast<double>()));
-    // Valid in double but not in S (a rotation within double's tolerance, not S's).
-    so3::require_rotation<S>("R", R);
-  }
+  require_valid_measurement<S>(t, x, R, omega);
   step(t, x, R, omega, out);
 }
 #endif

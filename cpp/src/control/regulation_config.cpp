@@ -4,9 +4,6 @@
 #include <vpflip/errors.hpp>
 #endif
 
-#include <algorithm>
-#include <type_traits>
-
 namespace vpflip::control {
 
 RegulationConfig RegulationConfig::paper() {
@@ -14,17 +11,6 @@ RegulationConfig RegulationConfig::paper() {
   c.target_position = Vec3(-3.0, 2.0, 1.0);
   return c;
 }
-
-namespace {
-template <class S>
-S floor_in(double e_R_floor) {
-  if constexpr (std::is_same_v<S, float>) {
-    return std::max(S(e_R_floor), ScalarThresholds<S>::e_R_floor);
-  } else {
-    return S(e_R_floor);
-  }
-}
-}  // namespace
 
 template <class S>
 ConfigError RegulationOuterLoopT<S>::check(const RegulationConfig& config) noexcept {
@@ -41,7 +27,7 @@ RegulationOuterLoopT<S>::RegulationOuterLoopT(const QuadrotorParams& params, con
       config_(config),
       target_position_(config.target_position.template cast<S>()),
       target_velocity_(config.target_velocity.template cast<S>()),
-      e_R_floor_(floor_in<S>(config.e_R_floor)),
+      e_R_floor_(e_R_floor_in<S>(config.e_R_floor)),
       lqr_(params, config.translation),
       desired_(params, config.desired) {
 #if VPFLIP_HAS_EXCEPTIONS

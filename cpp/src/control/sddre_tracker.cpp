@@ -24,11 +24,10 @@ SddreTracker::SddreTracker(const QuadrotorParams& params, const ReferenceTraject
       config_(config),
       reference_(reference),
       translation_(std::move(translation)),
-      attitude_(std::move(attitude)) {
-  check_and_prepare();
-}
+      attitude_(std::move(attitude)),
+      law_(checked_law()) {}
 
-void SddreTracker::check_and_prepare() {
+SddreLawT<double> SddreTracker::checked_law() const {
   if (translation_.subsystem() != DreSubsystem::kTranslation) {
     throw InvalidArgument(std::string("SddreTracker: the translation schedule was computed for the ") +
                           to_string(translation_.subsystem()) + " subsystem");
@@ -59,60 +58,38 @@ void SddreTracker::check_and_prepare() {
   translation_.weights().validate("translation");
   attitude_.weights().validate("attitude");
 
-  // Eq. 44, translation: u_t = -R_t^-1 B_t^T (K x_t + s) with the constant B_t of eq. 22.
-  const SDCPair pt = translation_sdc(params_, config_.drag, config_.input);
-  gain_t_ = translation_.weights().R.inverse() * pt.B.transpose();
-  accel_from_u_ = pt.B.bottomRows<3>();
-  R_o_inv_ = attitude_.weights().R.inverse();
+  return SddreLawT<double>(params_, translation_.weights().R, attitude_.weights().R, config_.drag,
+                           config_.input, config_.attitude_input_matrix);
+}
+
+SddreTablesT<double> SddreTracker::tables() const noexcept {
+  SddreTablesT<double> t;
+  t.reference = reference_.table();
+  t.translation = translation_.table();
+  t.attitude = attitude_.table();
+  return t;
 }
 
 void SddreTracker::update(double t, const State& x, SddreTrackerOutput& out) const {
   require_finite("SddreTracker: state x", x);
-  reference_.evaluate(t, out.reference);
+  if (law_.try_step(tables(), t, x, out) == ControlStatus::kOk) return;
+  // The step refused t or the state: the host's evaluations throw what they refuse.
+  State r;
+  reference_.evaluate(t, r);
   Mat6 K;
-  Vec6 s, xs;
-
-  // Translation, eq. 44: x_t = [xi1; xi1dot].
+  Vec6 s;
   translation_.evaluate(t, K, s);
-  xs << x.segment<3>(kPosition), x.segment<3>(kVelocity);
-  out.U.noalias() = -gain_t_ * (K * xs + s);
-
-  // Attitude, eq. 44: x_o = [xi2; xi2dot], B_o = [0; J^-1] of eq. 23 at the state chosen by
-  // the reading (default: the current state, B(x(t)) as eq. 44 writes it).
   attitude_.evaluate(t, K, s);
-  xs << x.segment<3>(kEuler), x.segment<3>(kEulerRate);
-  const State& xb =
-      config_.attitude_input_matrix == AttitudeInputMatrixReading::kCurrentState ? x : out.reference;
-  const SDCPair po = attitude_sdc(params_, xb.segment<3>(kEuler), xb.segment<3>(kEulerRate));
-  out.tau.noalias() = -R_o_inv_ * (po.B.transpose() * (K * xs + s));
-
-  // Eq. 40: T_B = m R_ZYX,3(xi2) . (U + g e3), U the commanded acceleration B_t,2 u_t.
-  const Vec3 r3 = so3::thrust_direction_zyx(x(kPhi), x(kTheta), x(kPsi));
-  Vec3 a = accel_from_u_ * out.U;
-  a.z() += params_.gravity;
-  out.wrench(kThrust) = params_.mass * r3.dot(a);
-  out.wrench.tail<3>() = out.tau;
-
-  out.position_error = x.segment<3>(kPosition) - out.reference.segment<3>(kPosition);
-  out.euler_error = x.segment<3>(kEuler) - out.reference.segment<3>(kEuler);
+  const State& xb = config_.attitude_input_matrix == AttitudeInputMatrixReading::kCurrentState ? x : r;
+  attitude_sdc(params_, xb.segment<3>(kEuler), xb.segment<3>(kEulerRate));  // J(xi2) singular
+  throw SolverError("SddreTracker: the step refused t = " + detail::format_value(t) + " s");
 }
 
 void SddreTracker::update(double t, const Measurement& m, ControlOutput& out) const {
   SddreTrackerOutput o;
   update(t, m.x, o);
-  out.wrench = o.wrench;
-  out.u_t = o.U;
-  out.reference = o.reference;
-  out.euler_des = o.reference.segment<3>(kEuler);
-  out.euler_error = o.euler_error;
-  out.R_d = so3::from_euler_zyx(out.euler_des);
-  const Vec3 Omega_d =
-      euler_rate_matrix(out.euler_des) * o.reference.segment<3>(kEulerRate);  // body rate of x_ref
-  set_attitude_errors(m.R, m.omega, Omega_d, kDefaultERFloor, out);
-  out.care_status = CareStatus::kOk;  // no per-step Riccati solve: the gains are scheduled
-  out.gain_held = false;
-  out.sdc_singular = false;
-  out.care_iterations = 0;
+  law_.write(o, out);
+  set_attitude_errors(m.R, m.omega, out.Omega_d, kDefaultERFloor, out);
 }
 
 }  // namespace vpflip::control

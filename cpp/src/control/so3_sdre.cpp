@@ -55,12 +55,7 @@ ControlStatus So3SdreControllerT<S>::try_update(S t, const Input& m, Output& out
 #if VPFLIP_HAS_EXCEPTIONS
 template <class S>
 void So3SdreControllerT<S>::update(S t, const Input& m, Output& out) {
-  if (!is_valid_measurement<S>(t, m.x, m.R, m.omega)) {
-    require_valid_measurement(double(t), State(m.x.template cast<double>()),
-                              Mat3(m.R.template cast<double>()), Vec3(m.omega.template cast<double>()));
-    // Valid in double but not in S (a rotation within double's tolerance, not S's).
-    so3::require_rotation<S>("R", m.R);
-  }
+  require_valid_measurement<S>(t, m.x, m.R, m.omega);
   step(t, m, out);
 }
 #endif

@@ -11,7 +11,7 @@ namespace vpflip::control {
 
 template <class S>
 ConfigError TranslationLqrT<S>::check(const QuadrotorParams& params, const TranslationLqrConfig& config) noexcept {
-  if (!params.valid()) return ConfigError{"QuadrotorParams", "must pass QuadrotorParams::validate()", 0.0};
+  if (const ConfigError p = params.check(); !p.ok()) return p;
   return check_weights("Q_t", config.Q, "R_t", config.R);
 }
 

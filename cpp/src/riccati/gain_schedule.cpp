@@ -17,26 +17,17 @@ constexpr int kPackedK = linalg::packed_size<kDreStateDim>();
 static_assert(kPackedK + kDreStateDim == kDrePackedDim, "stored layout: packed K, then s");
 }  // namespace
 
+HermiteTableT<double> GainSchedule::table() const noexcept {
+  // The slopes are the exact derivatives: eqs. 48-49's right-hand sides.
+  return {times_.data(), y_.data(), ydot_.data(), size(), kDrePackedDim};
+}
+
 void GainSchedule::evaluate(double t, Mat6& K, Vec6& s) const {
   t = detail::clamp_time("gain schedule", t, t_initial(), t_final());
-  const std::size_t i = detail::find_interval(times_.data(), times_.size(), t);
-  const double h = times_[i + 1] - times_[i];
-  double c[4], dc[4];
-  detail::hermite_basis((t - times_[i]) / h, h, c, dc);
-  // Cubic Hermite with the exact derivatives (the right-hand sides of eqs. 48-49).
-  const double* y0 = y_.data() + i * kDrePackedDim;
-  const double* y1 = y0 + kDrePackedDim;
-  const double* d0 = ydot_.data() + i * kDrePackedDim;
-  const double* d1 = d0 + kDrePackedDim;
-  double packed[kPackedK];
-  for (int k = 0; k < kPackedK; ++k) {
-    packed[k] = c[0] * y0[k] + c[1] * d0[k] + c[2] * y1[k] + c[3] * d1[k];
-  }
+  double packed[kDrePackedDim];
+  table().try_evaluate(t, packed);  // t is inside: it cannot refuse
   linalg::unpack_symmetric<6>(packed, K);
-  for (int k = 0; k < 6; ++k) {
-    const int j = kPackedK + k;
-    s(k) = c[0] * y0[j] + c[1] * d0[j] + c[2] * y1[j] + c[3] * d1[j];
-  }
+  s = Eigen::Map<const Vec6>(packed + kPackedK);
 }
 
 namespace {

@@ -2,11 +2,12 @@
 // controllers in double, replaying the measurements of a closed-loop flip flown in double: every
 // float step succeeds, solves its CARE, and commands the double's wrench to single precision's
 // accuracy. The paper's geometric SDRE and GPGV replay the paper's roll flip (eq. 7 plant); the
-// SO(3) SDRE its pitch flip on the rigid body, through the Euler singularity the others cannot
-// cross. Bounds: float's epsilon (1.2e-7) times the CARE's conditioning along the run (~100)
-// for GPGV and the SO(3) SDRE (measured 6.2e-7 and 5.3e-6); the paper's geometric SDRE 2e-3,
-// since float raises its e_R denominator floor to 1e-2 (ScalarThresholds<float>::e_R_floor, a
-// documented reading), which changes e_R near the half turn (measured 5.0e-4).
+// SO(3) SDRE and Lee's controller a pitch flip on the rigid body, through the Euler singularity
+// the others cannot cross. Bounds: float's epsilon (1.2e-7) times the CARE's conditioning along
+// the run (~100) for GPGV, the SO(3) SDRE and Lee's (measured 6.2e-7, 5.3e-6 and 8.5e-7); the
+// paper's geometric SDRE 2e-3, since float raises its e_R denominator floor to 1e-2
+// (ScalarThresholds<float>::e_R_floor, a documented reading), which changes e_R near the half
+// turn (measured 5.0e-4).
 #include <gtest/gtest.h>
 #include <vpflip/control/regulation.hpp>
 #include <vpflip/sim.hpp>
@@ -97,11 +98,24 @@ TEST(ControllersInFloat, GpgvCommandsTheDoublesTorqueOnThePaperFlip) {
   EXPECT_LT(replay<GpgvControllerT>(RegulationConfig::paper(), ms), 1e-5);
 }
 
-TEST(ControllersInFloat, So3SdreCommandsTheDoublesTorqueThroughAPitchFlip) {
+// The measurements of a minimum-jerk pitch flip on the rigid body (Lie-group attitude steps).
+std::vector<Measurement> rigid_body_pitch_flip(sim::RegulationController controller) {
   sim::SimConfig cfg;
   cfg.plant = sim::PlantModel::kRigidBody;
   cfg.attitude_integrator = sim::AttitudeIntegrator::kLieGroup;
-  const auto ms = measurements_of(sim::RegulationController::kSo3Sdre, pitch_flip_config(), cfg);
+  return measurements_of(controller, pitch_flip_config(), cfg);
+}
+
+TEST(ControllersInFloat, So3SdreCommandsTheDoublesTorqueThroughAPitchFlip) {
+  const auto ms = rigid_body_pitch_flip(sim::RegulationController::kSo3Sdre);
   ASSERT_GT(ms.size(), 5000u);
   EXPECT_LT(replay<So3SdreControllerT>(pitch_flip_config(), ms), 1e-5);
+}
+
+// Lee's controller has no Riccati solve: float's error is its rounding of R^T R_d and the gains
+// times the state (measured 8.5e-7 of the largest torque).
+TEST(ControllersInFloat, LeeCommandsTheDoublesTorqueThroughAPitchFlip) {
+  const auto ms = rigid_body_pitch_flip(sim::RegulationController::kLee);
+  ASSERT_GT(ms.size(), 5000u);
+  EXPECT_LT(replay<LeeControllerT>(pitch_flip_config(), ms), 1e-5);
 }

@@ -67,6 +67,12 @@ enum class ControlStatus {
   kOk,                    ///< every field of the output written
   kInvalidMeasurement,    ///< t, x or omega not finite, or R not a rotation: output untouched
   kInvalidConfiguration,  ///< the controller's configuration was refused (config_error())
+  /// A finite measurement so large that the control law overflowed (Lee's gains times a state
+  /// near the largest S): output untouched.
+  kOverflow,
+  /// The step's SDC pair does not exist at this state (the SDDRE tracker's B_o(x) where J(xi2)
+  /// is singular, cos theta ~ 0): output untouched.
+  kSingularSdc,
 };
 
 /// True when t [s], x (eq. 5) and omega [rad/s] are finite and R is a rotation
@@ -86,10 +92,13 @@ bool try_set_attitude_errors(const Mat3T<S>& R, const Vec3T<S>& omega, const Vec
 /// Throws InvalidArgument naming the first entry of t [s] or x (eq. 5) that is not finite.
 void require_finite_measurement(double t, const State& x);
 /// Throws InvalidArgument naming the first entry of t, x or omega [rad/s] that is not finite, or
-/// R when it is not a rotation (kRotationTolerance). The controllers call it first in update():
-/// a NaN or a non-rotation from a sensor is then refused by name, where it would otherwise reach
-/// the command through the errors (a NaN omega gave a NaN torque reported with care_status kOk).
-void require_valid_measurement(double t, const State& x, const Mat3& R, const Vec3& omega);
+/// R when it is not a rotation (ScalarThresholds<S>::rotation_tolerance: in float an R within
+/// double's tolerance may be refused); does nothing for what is_valid_measurement accepts. The
+/// controllers call it first in update(): a NaN or a non-rotation from a sensor is then refused
+/// by name, where it would otherwise reach the command through the errors (a NaN omega gave a
+/// NaN torque reported with care_status kOk).
+template <class S>
+void require_valid_measurement(S t, const StateT<S>& x, const Mat3T<S>& R, const Vec3T<S>& omega);
 
 /// try_set_attitude_errors in double; throws InvalidArgument naming what it refused.
 void set_attitude_errors(const Mat3& R, const Vec3& omega, const Vec3& Omega_d, double e_R_floor,
@@ -99,6 +108,11 @@ void set_attitude_errors(const Mat3& R, const Vec3& omega, const Vec3& Omega_d, 
 extern template bool is_valid_measurement<float>(float, const StateT<float>&, const Mat3T<float>&,
                                                  const Vec3T<float>&) noexcept;
 extern template bool is_valid_measurement<double>(double, const State&, const Mat3&, const Vec3&) noexcept;
+#if VPFLIP_HAS_EXCEPTIONS
+extern template void require_valid_measurement<float>(float, const StateT<float>&, const Mat3T<float>&,
+                                                      const Vec3T<float>&);
+extern template void require_valid_measurement<double>(double, const State&, const Mat3&, const Vec3&);
+#endif
 extern template bool try_set_attitude_errors<float>(const Mat3T<float>&, const Vec3T<float>&,
                                                     const Vec3T<float>&, float,
                                                     ControlOutputT<float>&) noexcept;

@@ -12,6 +12,9 @@
 #include <vpflip/params.hpp>
 #include <vpflip/types.hpp>
 
+#include <algorithm>
+#include <type_traits>
+
 namespace vpflip::control {
 
 /// Common configuration of the regulation controllers.
@@ -42,6 +45,17 @@ struct RegulationConfig {
   }
 };
 
+/// e_R's denominator floor in S: e_R_floor, raised in float to ScalarThresholds<float>::e_R_floor
+/// (below it e_R's denominator is round-off) [-].
+template <class S>
+S e_R_floor_in(double e_R_floor) noexcept {
+  if constexpr (std::is_same_v<S, float>) {
+    return std::max(S(e_R_floor), ScalarThresholds<S>::e_R_floor);
+  } else {
+    return S(e_R_floor);
+  }
+}
+
 /// The outer loop both regulation controllers share: eq. 24's u_t, R_d (section 3, eq. 30)
 /// and the thrust (the formula before eq. 28) for the attitude R; writes u_t, euler_des, R_d,
 /// Omega_d, euler_error and the thrust of `out`. In the scalar S; the configuration stays in double.
@@ -66,8 +80,7 @@ class RegulationOuterLoopT {
   const DesiredAttitudeOutputT<S>& desired() const;
   /// The first refusal of this loop or of its parts (ok() when none).
   const ConfigError& config_error() const { return error_; }
-  /// e_R's denominator floor in S: config.e_R_floor, raised in float to
-  /// ScalarThresholds<float>::e_R_floor (below it e_R's denominator is round-off) [-].
+  /// e_R's denominator floor in S: e_R_floor_in<S>(config.e_R_floor) [-].
   S e_R_floor() const { return e_R_floor_; }
 
  private:

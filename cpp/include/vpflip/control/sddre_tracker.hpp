@@ -10,10 +10,13 @@
 ///  - attitude: x_o = [xi2; xi2dot], B_o(x) = [0; J^-1(xi2)] of eq. 23: tau_B [N m] (the
 ///    generalized torque of eq. 4, the input of the eq. 6 model).
 /// PX4 style: the constructor does all the work that allocates; update() is const,
-/// allocation-free and writes a fixed-size output. The tracker holds its gain schedules in
-/// memory: sweep_sddre_tracker() (control/sddre_sweep.hpp) runs the backward sweeps and builds it.
+/// allocation-free and writes a fixed-size output. The tracker owns its gain schedules:
+/// sweep_sddre_tracker() (control/sddre_sweep.hpp) runs the backward sweeps and builds it. Its
+/// step is SddreLawT<double> over tables() (control/sddre_tracker_view.hpp), the step a flight
+/// computer runs in float over tables it holds.
 
 #include <vpflip/control/controller.hpp>
+#include <vpflip/control/sddre_tracker_view.hpp>
 #include <vpflip/dre.hpp>
 #include <vpflip/model.hpp>
 #include <vpflip/params.hpp>
@@ -21,15 +24,6 @@
 #include <vpflip/types.hpp>
 
 namespace vpflip::control {
-
-/// Reading "sddre_attitude_input_matrix": the state at which eq. 44 evaluates B_o(x) for the
-/// attitude law.
-enum class AttitudeInputMatrixReading {
-  /// B_o(x(t)) at the current (measured) state, as eq. 44 writes B(x(t)). Default.
-  kCurrentState,
-  /// B_o(x_ref(t)), the matrix the backward sweep used for K(t) and s(t).
-  kReference,
-};
 
 /// Configuration of SddreTracker. The weights and sweep options are used when
 /// sweep_sddre_tracker() runs the sweeps; the readings always apply.
@@ -52,21 +46,6 @@ struct SddreTrackerConfig {
     f("attitude_input_matrix", &SddreTrackerConfig::attitude_input_matrix,
       "reading 'sddre_attitude_input_matrix': B_o at the current or the reference state");
   }
-};
-
-/// Output of one SddreTracker::update().
-struct SddreTrackerOutput {
-  /// Commanded wrench (T_B [N], tau_phi, tau_theta, tau_psi [N m]) before allocation.
-  Wrench wrench = Wrench::Zero();
-  /// Translational virtual input u_t of eq. 44 (U of eq. 40) [m/s^2].
-  Vec3 U = Vec3::Zero();
-  /// Attitude input u_o of eq. 44, the torque tau_B [N m] (same as wrench.tail<3>()).
-  Vec3 tau = Vec3::Zero();
-  /// The reference x_ref(t) (eq. 5 order).
-  State reference = State::Zero();
-  /// Output errors y - r of section 5: xi1 - xi1_ref [m] and xi2 - xi2_ref [rad].
-  Vec3 position_error = Vec3::Zero();
-  Vec3 euler_error = Vec3::Zero();
 };
 
 class SddreTracker {
@@ -103,18 +82,20 @@ class SddreTracker {
   const GainSchedule& attitude_schedule() const { return attitude_; }
   const SddreTrackerConfig& config() const { return config_; }
   const QuadrotorParams& params() const { return params_; }
+  /// The reference and the schedules as Hermite tables over this tracker's storage (valid while
+  /// it lives unmodified): what SddreTrackerViewT steps through.
+  SddreTablesT<double> tables() const noexcept;
 
  private:
-  void check_and_prepare();
+  // The constructor's checks (InvalidArgument), then eq. 44's constants.
+  SddreLawT<double> checked_law() const;
 
   QuadrotorParams params_;
   SddreTrackerConfig config_;
   ReferenceTrajectory reference_;
   GainSchedule translation_;
   GainSchedule attitude_;
-  Mat36 gain_t_;        // R_t^-1 B_t^T (constant)
-  Mat3 accel_from_u_;   // lower block of B_t: commanded acceleration = accel_from_u_ * u_t
-  Mat3 R_o_inv_;        // R_o^-1
+  SddreLawT<double> law_;  // after the schedules: made from them by checked_law()
 };
 
 }  // namespace vpflip::control

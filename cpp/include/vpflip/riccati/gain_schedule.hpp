@@ -6,6 +6,7 @@
 /// allocation-free). Eigen only: the class needs no SUNDIALS, so a flight build can evaluate a
 /// schedule computed elsewhere. Only riccati_sweep() fills one.
 
+#include <vpflip/hermite_table.hpp>
 #include <vpflip/riccati/dre_types.hpp>
 #include <vpflip/types.hpp>
 
@@ -24,6 +25,12 @@ class GainSchedule {
   /// @param t [s] in [t_initial, t_final] (detail::time_tolerance); InvalidArgument outside.
   /// Allocation-free.
   void evaluate(double t, Mat6& K, Vec6& s) const;
+
+  /// The stored points as a Hermite table: times, then per point K's 21 upper-triangle entries
+  /// (row by row: (0,0), (0,1), ..., (0,5), (1,1), ...) and s's 6, with their derivatives as
+  /// slopes (width kDrePackedDim = 27). Valid while this schedule lives: what a flight
+  /// computer's tracker evaluates (control/sddre_tracker_view.hpp).
+  HermiteTableT<double> table() const noexcept;
 
   double t_initial() const { return times_.front(); }  ///< [s]
   double t_final() const { return times_.back(); }     ///< [s]
