@@ -271,10 +271,10 @@ def step_instructions(qemu: str, nm: str, objdump: str, elf: Path, build: Path, 
     warm_steps = max(len(counts) - 1, 1)
     top = [{"symbol": name, "per_step": round(n / warm_steps)} for name, n in per_function.most_common(12)]
     return {"top_functions": top, "per_step": round(sum(counts) / len(counts)), "median_warm": warm[len(warm) // 2],
-            "first_step_cold": counts[0], "min": min(counts), "max": max(counts),
+            "first_step_cold": counts[0], "min": min(counts), "max": max(counts), "max_warm": warm[-1],
             "steps": len(counts), "div_sqrt_per_step": round(long_latency / warm_steps),
             "note": "the image's trace mode: control steps 0-99 (step 0 solves the CARE cold; hover before "
-                    "the flip); top_functions and div_sqrt_per_step are of steps 1-99"}
+                    "the flip); median_warm, max_warm, top_functions and div_sqrt_per_step are of steps 1-99"}
 
 
 def cycle_estimate(instructions: dict, flip: dict | None = None) -> dict | None:
