@@ -60,6 +60,17 @@ vpflip_library(vpflip_control control ${VPFLIP_CONTROL_SOURCES})
 target_link_libraries(vpflip_control PUBLIC Eigen3::Eigen)
 vpflip_library(vpflip_core core ${VPFLIP_CORE_SOURCES})
 target_link_libraries(vpflip_core PUBLIC vpflip_control SUNDIALS::cvodes)
+# The flight library (vpflip::flight): the sources of vpflip::control that build without
+# exceptions or RTTI (cmake/flight_sources.cmake), built so, Eigen only. What a flight computer
+# links (docs/embedded.md); tests/noexcept runs against it. Its own objects: not batched (unity)
+# with the host's, whose exception-enabled code it must not share.
+include(cmake/flight_sources.cmake)
+list(TRANSFORM VPFLIP_FLIGHT_NOEXCEPT_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/
+     OUTPUT_VARIABLE VPFLIP_FLIGHT_LIBRARY_SOURCES)
+vpflip_library(vpflip_flight flight ${VPFLIP_FLIGHT_LIBRARY_SOURCES})
+target_link_libraries(vpflip_flight PUBLIC Eigen3::Eigen)
+target_compile_options(vpflip_flight PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-exceptions -fno-rtti>)
+set_target_properties(vpflip_flight PROPERTIES UNITY_BUILD OFF)
 if(VPFLIP_PCH)
   target_precompile_headers(vpflip_control PRIVATE <Eigen/Dense> <algorithm> <cmath> <sstream> <string>)
   target_precompile_headers(vpflip_core REUSE_FROM vpflip_control)
@@ -68,11 +79,11 @@ endif()
 # Test and benchmark helpers: the counting allocator and the latency harness (support/).
 add_subdirectory(support)
 
-# The C++ package (install component "cpp"): both libraries, the headers and the CMake config for
+# The C++ package (install component "cpp"): the three libraries, the headers and the CMake config for
 # find_package(vpflip). Declared in every build, the wheel's too, so that `make test` compiles once
 # and installs the C++ package from the same tree (the wheel installs only component "python").
 include(CMakePackageConfigHelpers)
-install(TARGETS vpflip_control vpflip_core EXPORT vpflipTargets
+install(TARGETS vpflip_flight vpflip_control vpflip_core EXPORT vpflipTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT cpp
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT cpp
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -76,10 +76,14 @@ consumer-test: cpp  ## install the C++ package and build and run examples/cpp_co
 	cmake -S examples/cpp_consumer -B $(CONSUMER_BUILD) -G Ninja \
 	  -DCMAKE_PREFIX_PATH=$(abspath $(INSTALL_PREFIX))
 	cmake --build $(CONSUMER_BUILD)
-	@# The consumer links vpflip::control alone: no SUNDIALS library on its link line.
+	@# The consumers link vpflip::control and vpflip::flight alone: no SUNDIALS library on a link
+	@# line, and the flight consumer none of the exception-enabled libraries.
 	@if grep -qi sundials $(CONSUMER_BUILD)/build.ninja; then \
 	  echo "consumer-test: the consumer links SUNDIALS"; exit 1; fi
+	@if grep -A3 "build vpflip_flight_consumer" $(CONSUMER_BUILD)/build.ninja | grep -q "vpflip_control\|vpflip_core"; then \
+	  echo "consumer-test: the flight consumer links more than vpflip::flight"; exit 1; fi
 	$(CONSUMER_BUILD)/vpflip_consumer
+	$(CONSUMER_BUILD)/vpflip_flight_consumer
 
 # Two workers: the suite's slow tests are independent processes' worth of work each.
 PYTEST_WORKERS ?= $(JOBS)
