@@ -40,6 +40,16 @@ target_link_options(vpflip_m7.elf PRIVATE -T${VPFLIP_LINKER_SCRIPT}
   -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/vpflip_m7.map -Wl,--print-memory-usage)
 set_target_properties(vpflip_m7.elf PROPERTIES LINK_DEPENDS ${VPFLIP_LINKER_SCRIPT})
 
+# The self-test image: what the flip never reaches (each cold CARE method, GPGV, the SO(3) SDRE,
+# Lee's controller, the tracker's forward step), run on the target; reported, not budgeted.
+add_executable(vpflip_m7_selftest.elf selftest_main.cpp startup.cpp semihosting.cpp printer.cpp
+  stack_paint.cpp no_heap.cpp)
+target_compile_options(vpflip_m7_selftest.elf PRIVATE -Wall -Wextra -Wdouble-promotion)
+target_link_libraries(vpflip_m7_selftest.elf PRIVATE vpflip_embedded_flight Eigen3::Eigen)
+vpflip_flight_arithmetic(vpflip_m7_selftest.elf)
+target_link_options(vpflip_m7_selftest.elf PRIVATE -T${VPFLIP_LINKER_SCRIPT})
+set_target_properties(vpflip_m7_selftest.elf PROPERTIES LINK_DEPENDS ${VPFLIP_LINKER_SCRIPT})
+
 # The same image with the float functions compiled from newlib's sources as the host twin compiles
 # them (newlib_libm.cmake): the bit-for-bit comparison with the host. The image above, with the
 # toolchain's prebuilt libm, is the one measured.

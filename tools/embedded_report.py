@@ -8,8 +8,10 @@ flight (embedded/host) natively and under callgrind, and checks the sizes agains
 embedded/budget.json. Python 3 standard library only: it runs with the system python3, before
 any virtual environment exists.
 
-Exit status: 0 when the image passed and the budget holds; 1 when the image failed (non-zero
-exit, a fault, or no "status ok"), the host build failed, or a float differs between the two;
+Also runs the self-test image (embedded/selftest_main.cpp: the cold CARE methods, the other
+controllers and the tracker's forward step on the target). Exit status: 0 when the images passed
+and the budget holds; 1 when an image failed (non-zero exit, a fault, or no "status ok"), the
+host build failed, or a float differs between the two;
 2 when a size is over budget.
 """
 from __future__ import annotations
@@ -28,6 +30,8 @@ IMAGE = "vpflip_m7.elf"
 # The same image with its float functions compiled from newlib's sources as the host twin compiles
 # them (embedded/newlib_libm.cmake): its printed floats must equal that twin's bit for bit.
 IMAGE_LIBM_SRC = "vpflip_m7_libm_src.elf"
+# What the flip never reaches, run on the target (embedded/selftest_main.cpp): must end "status ok".
+IMAGE_SELFTEST = "vpflip_m7_selftest.elf"
 MAP = "vpflip_m7.map"
 # The flight code's library (embedded/CMakeLists.txt): its objects are the controller's part.
 FLIGHT_ARCHIVE = "libvpflip_embedded_flight.a"
@@ -489,6 +493,13 @@ def main() -> int:
         _, prebuilt_dump = run_image(args.qemu, build / IMAGE, args.timeout, DUMP_ARGUMENTS)
         libm_src = libm_src_comparison(args.qemu, build, args.host_newlib_binary, args.host_binary,
                                        dump_steps(prebuilt_dump), args.timeout)
+    selftest_code, selftest_output = run_image(args.qemu, build / IMAGE_SELFTEST, args.timeout)
+    selftest_values, _, selftest_status = parse_output(selftest_output)
+    selftest_sections = section_sizes(args.size, build / IMAGE_SELFTEST)
+    selftest = {"exit_code": selftest_code, "status": selftest_status, "values": selftest_values,
+                "failed_checks": [line for line in selftest_output.splitlines() if line.startswith("check failed")],
+                "flash_bytes": sum(selftest_sections.get(name, 0) for name in FLASH_SECTIONS),
+                "ram_bytes": sum(selftest_sections.get(name, 0) for name in RAM_SECTIONS)}
     arm_flip = flip_estimate(arm_count, host)
     flight = {k: v for k, v in values.items() if k not in TARGET_METRICS}
     flight_bits = {k: v for k, v in bits.items() if k not in TARGET_METRICS}
@@ -537,6 +548,7 @@ def main() -> int:
         "target": {k: values[k] for k in TARGET_METRICS if k in values},
         "qemu_exit_code": exit_code,
         "qemu_status": status,
+        "selftest": selftest,
     }
     report["image"]["flash_bytes"] = report["flash_bytes"]
     report["image"]["ram_bytes"] = report["ram_bytes"]
@@ -581,6 +593,11 @@ def main() -> int:
                   f"{libm_src['qemu_float_differs_from_host']}, {libm_src['dump_first_difference']}",
                   file=sys.stderr)
             return 1
+    print(f"self-test image: exit {selftest['exit_code']}, status {selftest['status']}, {selftest['values']}")
+    if selftest["exit_code"] != 0 or selftest["status"] != "ok":
+        print("the self-test image failed under QEMU: " + ("; ".join(selftest["failed_checks"]) or selftest_output),
+              file=sys.stderr)
+        return 1
     far = report["qemu_minus_host_float_outside_tolerance"]
     if far:
         print("QEMU's flight differs from the host float build's beyond the tolerances: "
