@@ -33,27 +33,6 @@ bool HermiteTableT<S>::try_clamp(S& t) const noexcept {
   return true;
 }
 
-template <class S>
-bool HermiteTableT<S>::try_evaluate(S t, S* out, S* out_dot) const noexcept {
-  if (!try_clamp(t)) return false;
-  const std::size_t i = detail::hermite_interval<S>(times, n, t);
-  const S h = times[i + 1] - times[i];
-  S c[4], dc[4];
-  detail::hermite_basis<S>((t - times[i]) / h, h, c, dc);
-  const std::size_t w = static_cast<std::size_t>(width);
-  const S* y0 = values + i * w;
-  const S* y1 = y0 + w;
-  const S* d0 = slopes + i * w;
-  const S* d1 = d0 + w;
-  for (std::size_t k = 0; k < w; ++k) out[k] = c[0] * y0[k] + c[1] * d0[k] + c[2] * y1[k] + c[3] * d1[k];
-  if (out_dot != nullptr) {
-    for (std::size_t k = 0; k < w; ++k) {
-      out_dot[k] = dc[0] * y0[k] + dc[1] * d0[k] + dc[2] * y1[k] + dc[3] * d1[k];
-    }
-  }
-  return true;
-}
-
 template struct HermiteTableT<float>;
 template struct HermiteTableT<double>;
 

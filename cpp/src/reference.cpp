@@ -125,12 +125,12 @@ HermiteTableT<double> ReferenceTrajectory::table() const noexcept {
 
 void ReferenceTrajectory::evaluate(double t, State& x, State& xdot) const {
   t = detail::clamp_time("reference", t, t_initial(), t_final());
-  table().try_evaluate(t, x.data(), xdot.data());  // t is inside: it cannot refuse
+  table().try_evaluate_fixed<kStateDim>(t, x.data(), xdot.data());  // t is inside: it cannot refuse
 }
 
 void ReferenceTrajectory::evaluate(double t, State& x) const {
   t = detail::clamp_time("reference", t, t_initial(), t_final());
-  table().try_evaluate(t, x.data());
+  table().try_evaluate_fixed<kStateDim>(t, x.data());
 }
 
 State ReferenceTrajectory::evaluate(double t) const {

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <type_traits>
 
 namespace vpflip {
 
@@ -85,7 +86,35 @@ struct HermiteTableT {
 
   /// y(t) into out[0, width) (and y'(t) into out_dot when not null). False (nothing written)
   /// when try_clamp refuses t. Allocation-free; the table must have passed check().
-  bool try_evaluate(S t, S* out, S* out_dot = nullptr) const noexcept;
+  bool try_evaluate(S t, S* out, S* out_dot = nullptr) const noexcept {
+    return evaluate_rows(static_cast<std::size_t>(width), t, out, out_dot);
+  }
+  /// try_evaluate for a table whose width is W (the caller's width, which it has checked): the
+  /// same arithmetic, with the row loops' length known to the compiler, which unrolls them.
+  template <int W>
+  bool try_evaluate_fixed(S t, S* out, S* out_dot = nullptr) const noexcept {
+    return evaluate_rows(std::integral_constant<std::size_t, W>{}, t, out, out_dot);
+  }
+
+ private:
+  // The Hermite combination of the two knots around t, row by row, over `w` values per row.
+  template <class Width>
+  bool evaluate_rows(Width w, S t, S* out, S* out_dot) const noexcept {
+    if (!try_clamp(t)) return false;
+    const std::size_t i = detail::hermite_interval<S>(times, n, t);
+    const S h = times[i + 1] - times[i];
+    S c[4], dc[4];
+    detail::hermite_basis<S>((t - times[i]) / h, h, c, dc);
+    const S* y0 = values + i * w;
+    const S* y1 = y0 + w;
+    const S* d0 = slopes + i * w;
+    const S* d1 = d0 + w;
+    for (std::size_t k = 0; k < w; ++k) out[k] = c[0] * y0[k] + c[1] * d0[k] + c[2] * y1[k] + c[3] * d1[k];
+    if (out_dot != nullptr) {
+      for (std::size_t k = 0; k < w; ++k) out_dot[k] = dc[0] * y0[k] + dc[1] * d0[k] + dc[2] * y1[k] + dc[3] * d1[k];
+    }
+    return true;
+  }
 };
 
 extern template struct HermiteTableT<float>;

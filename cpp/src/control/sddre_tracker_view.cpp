@@ -26,7 +26,7 @@ ConfigError check_input_weight(const char* name, const Mat3& R) noexcept {
 template <class S>
 bool schedule_at(const HermiteTableT<S>& table, S t, Mat6T<S>& K, Vec6T<S>& s) noexcept {
   S packed[kScheduleWidth];
-  if (!table.try_evaluate(t, packed)) return false;
+  if (!table.template try_evaluate_fixed<kScheduleWidth>(t, packed)) return false;
   linalg::unpack_symmetric<6>(packed, K);
   for (int k = 0; k < 6; ++k) s(k) = packed[kPackedK + k];
   return true;
@@ -69,7 +69,7 @@ ControlStatus SddreLawT<S>::try_step(const SddreTablesT<S>& tables, S t, const S
   StateT<S> reference;
   Mat6T<S> K_t, K_o;
   Vec6T<S> s_t, s_o;
-  if (!tables.reference.try_evaluate(t, reference.data()) || !schedule_at<S>(tables.translation, t, K_t, s_t) ||
+  if (!tables.reference.template try_evaluate_fixed<kStateDim>(t, reference.data()) || !schedule_at<S>(tables.translation, t, K_t, s_t) ||
       !schedule_at<S>(tables.attitude, t, K_o, s_o)) {
     return ControlStatus::kInvalidMeasurement;  // t outside a table's horizon
   }

@@ -25,7 +25,7 @@ HermiteTableT<double> GainSchedule::table() const noexcept {
 void GainSchedule::evaluate(double t, Mat6& K, Vec6& s) const {
   t = detail::clamp_time("gain schedule", t, t_initial(), t_final());
   double packed[kDrePackedDim];
-  table().try_evaluate(t, packed);  // t is inside: it cannot refuse
+  table().try_evaluate_fixed<kDrePackedDim>(t, packed);  // t is inside: it cannot refuse
   linalg::unpack_symmetric<6>(packed, K);
   s = Eigen::Map<const Vec6>(packed + kPackedK);
 }
