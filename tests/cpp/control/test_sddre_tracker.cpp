@@ -136,6 +136,17 @@ TEST_F(DreTracker, UpdateRejectsTimesOutsideTheHorizonAndNonFiniteStates) {
   EXPECT_NE(msg.find("state x must be finite"), std::string::npos) << msg;
 }
 
+TEST_F(DreTracker, UpdateAtAStateWithoutTheAttitudePairNamesTheSingularity) {
+  const SddreTracker tr = sweep_sddre_tracker(params, ref);
+  SddreTrackerOutput out;
+  State x = ref.evaluate(1.0);
+  x(kTheta) = 0.5 * M_PI;  // J(xi2) singular at the current state (the default reading)
+  const std::string msg = error_message([&] { tr.update(1.0, x, out); });
+  EXPECT_NE(msg.find("J(xi2) is singular"), std::string::npos) << msg;
+  const std::string late = error_message([&] { tr.update(3.5, ref.evaluate(1.0), out); });
+  EXPECT_NE(late.find("outside the range"), std::string::npos) << late;
+}
+
 TEST_F(DreTracker, UpdateAndScheduleEvaluationDoNotAllocate) {
   const SddreTracker tr = sweep_sddre_tracker(params, ref);
   SddreTrackerOutput out;
