@@ -1,7 +1,5 @@
 #include <vpflip/control/sddre_tracker.hpp>
 #include <vpflip/errors.hpp>
-#include <vpflip/model/euler.hpp>
-#include <vpflip/so3.hpp>
 
 #include <cmath>
 #include <string>
