@@ -20,7 +20,8 @@ included either (docs/readings.md, "hover-loop check").
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import warnings
 
@@ -46,7 +47,24 @@ class HoverLoop:
     poles: np.ndarray  #: continuous-time closed-loop poles, eig(A - B K) [1/s]
     period: float  #: the control period T [s]
     spectral_radius: float  #: of the sampled loop Phi(T) - Gamma(T) K [-]
-    max_period: float  #: the largest T with a stable sampled loop (to 1 %) [s]
+    # The loop itself, for max_period (computed when asked: a run needs only the radius at T).
+    A: np.ndarray = field(repr=False)
+    B: np.ndarray = field(repr=False)
+    K: np.ndarray = field(repr=False)
+
+    @cached_property
+    def max_period(self) -> float:
+        """The largest T with a stable sampled loop (to 1 %) [s]."""
+        # Grow T from the pole's own scale until the loop is unstable, then bisect (the radius
+        # grows with T for these double integrators).
+        A, B, K = self.A, self.B, self.K
+        lo, hi = 0.0, 0.1 / float(np.max(np.abs(self.poles)))
+        while _sampled_radius(A, B, K, hi) < 1.0 and hi < 1e3:
+            lo, hi = hi, 2.0 * hi
+        while hi - lo > 0.01 * hi:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if _sampled_radius(A, B, K, mid) < 1.0 else (lo, mid)
+        return lo
 
     @property
     def stable(self) -> bool:
@@ -68,7 +86,10 @@ def _sampled_radius(A: np.ndarray, B: np.ndarray, K: np.ndarray, T: float) -> fl
     M = np.zeros((n + m, n + m))
     M[:n, :n] = A
     M[:n, n:] = B
-    E = scipy.linalg.expm(M * T)
+    M2 = M @ M
+    # At hover A^2 = 0, so M^3 = 0 and the series ends after its quadratic term (exactly, and
+    # some 50 times faster than expm); any other A goes through expm.
+    E = np.eye(n + m) + M * T + M2 * (0.5 * T * T) if not (M2 @ M).any() else scipy.linalg.expm(M * T)
     closed = E[:n, :n] - E[:n, n:] @ K
     return float(np.max(np.abs(np.linalg.eigvals(closed))))
 
@@ -90,16 +111,7 @@ def attitude_loop_at_hover(s: Scenario, params: _core.QuadrotorParams) -> HoverL
     poles = np.linalg.eigvals(A - B @ K)
     sim = s["simulation"]
     T = float(sim["control_period"] or sim["dt"])
-    radius = _sampled_radius(A, B, K, T)
-    # The largest stable period: grow T from the pole's own scale until the loop is unstable,
-    # then bisect (the radius grows with T for these double integrators).
-    lo, hi = 0.0, 0.1 / float(np.max(np.abs(poles)))
-    while _sampled_radius(A, B, K, hi) < 1.0 and hi < 1e3:
-        lo, hi = hi, 2.0 * hi
-    while hi - lo > 0.01 * hi:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if _sampled_radius(A, B, K, mid) < 1.0 else (lo, mid)
-    return HoverLoop(poles=poles, period=T, spectral_radius=radius, max_period=lo)
+    return HoverLoop(poles=poles, period=T, spectral_radius=_sampled_radius(A, B, K, T), A=A, B=B, K=K)
 
 
 def applies(s: Scenario) -> bool:

@@ -109,3 +109,20 @@ def test_flip_ending_inside_the_settling_time_warns_and_the_default_does_not():
         check()  # t2 = 2 s, t_final = 6 s
     with pytest.warns(FlipScheduleWarning, match="less than the attitude loop's settling time"):
         check(**{"simulation.t_final": 2.0 + 0.5 * settle})
+
+
+def test_sampled_radius_matches_the_matrix_exponential_with_and_without_a_nilpotent_a():
+    import scipy.linalg
+
+    loop = loop_for()
+    rng = np.random.default_rng(3)
+    A_damped = loop.A.copy()
+    A_damped[3:, 3:] = rng.normal(size=(3, 3))  # A^2 != 0: the expm branch
+    for A in (loop.A, A_damped):
+        for T in (1e-3, 0.02, 0.3):
+            n, m = loop.B.shape
+            M = np.zeros((n + m, n + m))
+            M[:n, :n], M[:n, n:] = A, loop.B
+            E = scipy.linalg.expm(M * T)
+            want = np.max(np.abs(np.linalg.eigvals(E[:n, :n] - E[:n, n:] @ loop.K)))
+            assert hover_loop._sampled_radius(A, loop.B, loop.K, T) == pytest.approx(want, rel=1e-12)

@@ -40,7 +40,10 @@ void So3SdreControllerT<S>::step(S t, const Input& m, Output& out) noexcept {
     return;
   }
   const SDCPairT<S> sdc = so3_attitude_sdc<S>(inertia_, p);
-  out.controllability = controllability_sigma_min<S>(sdc);
+  // Started from the last step's value: a start only, the root is the same to the iteration's
+  // tolerance (64 eps of min_i D_ii^2 in sigma^2).
+  out.controllability = controllability_sigma_min<S>(sdc, controllability_hint_);
+  controllability_hint_ = out.controllability;
   out.wrench.template segment<3>(kTauPhi) = so3_feedforward_torque<S>(inertia_, p) + sdre_.update(sdc, e, out);
 }
 

@@ -1,5 +1,4 @@
-// Eq. 6 (model/euler.hpp) for S = float and S = double. The double instantiation performs
-// exactly the operations of the double-only code it replaces (bit-identical host results).
+// Eq. 6 (model/euler.hpp) for S = float and S = double.
 #include <vpflip/constants.hpp>
 #include <vpflip/model/euler.hpp>
 #include <vpflip/so3.hpp>
@@ -8,7 +7,6 @@
 #include <vpflip/errors.hpp>
 #endif
 
-#include <Eigen/LU>
 #include <cmath>
 #include <limits>
 
@@ -43,12 +41,21 @@ Mat3T<S> euler_inertia_matrix(const Vec3T<S>& inertia, const Vec3T<S>& euler) {
   return W.transpose() * inertia.asDiagonal() * W;
 }
 
+namespace {
+
+/// The sines and cosines of roll and pitch that W, C and J^-1 share (one evaluation per rhs).
 template <class S>
-Mat3T<S> coriolis_matrix(const Vec3T<S>& inertia, const Vec3T<S>& euler, const Vec3T<S>& euler_rate) {
+struct EulerTrig {
+  S sf, cf, st, ct;
+  explicit EulerTrig(const Vec3T<S>& euler)
+      : sf(std::sin(euler(0))), cf(std::cos(euler(0))), st(std::sin(euler(1))), ct(std::cos(euler(1))) {}
+};
+
+template <class S>
+Mat3T<S> coriolis_from(const Vec3T<S>& inertia, const EulerTrig<S>& g, const Vec3T<S>& euler_rate) {
   // Luukkonen (2011), eq. (after 2.16): C(eta, etadot) for J = W^T I W, ZYX angles.
   const S Ixx = inertia(0), Iyy = inertia(1), Izz = inertia(2);
-  const S sf = std::sin(euler(0)), cf = std::cos(euler(0));
-  const S st = std::sin(euler(1)), ct = std::cos(euler(1));
+  const S sf = g.sf, cf = g.cf, st = g.st, ct = g.ct;
   const S df = euler_rate(0), dt = euler_rate(1), dp = euler_rate(2);
   const S sf2 = sf * sf, cf2 = cf * cf, ct2 = ct * ct;
   Mat3T<S> C;
@@ -66,6 +73,28 @@ Mat3T<S> coriolis_matrix(const Vec3T<S>& inertia, const Vec3T<S>& euler, const V
   return C;
 }
 
+/// J^-1 b for J = W^T I W, as W^-1 I^-1 W^-T b in closed form: W = [1 0 -st; 0 cf sf ct;
+/// 0 -sf cf ct] is a rotation of its last two rows scaled by ct in its last column, so both
+/// substitutions divide by cos theta once (W is singular only there; the caller has checked
+/// euler_singular()).
+template <class S>
+Vec3T<S> solve_euler_inertia(const Vec3T<S>& inertia, const EulerTrig<S>& g, const Vec3T<S>& b) {
+  // W^T y = b: y1 = b1; cf y2 - sf y3 = b2; sf y2 + cf y3 = (b3 + st b1) / ct.
+  const S r = (b(2) + g.st * b(0)) / g.ct;
+  const Vec3T<S> y(b(0), g.cf * b(1) + g.sf * r, g.cf * r - g.sf * b(1));
+  const Vec3T<S> z = y.cwiseQuotient(inertia);  // I z = y
+  // W w = z: cf w2 + sf ct w3 = z2; -sf w2 + cf ct w3 = z3; w1 - st w3 = z1.
+  const S w3 = (g.sf * z(1) + g.cf * z(2)) / g.ct;
+  return Vec3T<S>(z(0) + g.st * w3, g.cf * z(1) - g.sf * z(2), w3);
+}
+
+}  // namespace
+
+template <class S>
+Mat3T<S> coriolis_matrix(const Vec3T<S>& inertia, const Vec3T<S>& euler, const Vec3T<S>& euler_rate) {
+  return coriolis_from(inertia, EulerTrig<S>(euler), euler_rate);
+}
+
 template <class S>
 bool euler_singular(const Vec3T<S>& euler) {
   return !(std::abs(std::cos(euler(1))) >= ScalarThresholds<S>::euler_singularity_cos);
@@ -76,21 +105,6 @@ Vec3T<S> generalized_torque_from_body(const Vec3T<S>& euler, const Vec3T<S>& tau
   // Power balance: tau_body . Omega = tau_body . (W xi2dot) = (W^T tau_body) . xi2dot.
   return euler_rate_matrix(euler).transpose() * tau_body;
 }
-
-namespace {
-
-/// J^-1 b for J = W^T I W, solved as W^-1 I^-1 W^-T b (W is singular only at cos theta = 0);
-/// the caller has checked euler_singular().
-template <class S>
-Vec3T<S> solve_euler_inertia(const Vec3T<S>& inertia, const Vec3T<S>& euler, const Vec3T<S>& b) {
-  const Mat3T<S> W = euler_rate_matrix(euler);
-  const Eigen::PartialPivLU<Mat3T<S>> lu(W);
-  const Vec3T<S> y = lu.transpose().solve(b);  // W^T y = b
-  const Vec3T<S> z = y.cwiseQuotient(inertia);  // I z = y
-  return lu.solve(z);                           // W w = z
-}
-
-}  // namespace
 
 template <class S>
 EulerModelT<S>::EulerModelT(const QuadrotorParams& params) : params_(params) {
@@ -118,12 +132,13 @@ template <class S>
 bool EulerModelT<S>::try_euler_acceleration(const Vec3T<S>& euler, const Vec3T<S>& euler_rate,
                                             const Vec3T<S>& tau, Vec3T<S>& acc) const noexcept {
   // eqs. 4 and 6: xi2ddot = J^-1 (tau - C xi2dot)
-  const Mat3T<S> C = coriolis_matrix(inertia_, euler, euler_rate);
   if (euler_singular(euler)) {
     acc.setConstant(std::numeric_limits<S>::quiet_NaN());
     return false;
   }
-  acc = solve_euler_inertia(inertia_, euler, Vec3T<S>(tau - C * euler_rate));
+  const EulerTrig<S> g(euler);
+  const Mat3T<S> C = coriolis_from(inertia_, g, euler_rate);
+  acc = solve_euler_inertia(inertia_, g, Vec3T<S>(tau - C * euler_rate));
   return true;
 }
 
@@ -163,9 +178,11 @@ Vec3T<S> EulerModelT<S>::euler_acceleration(const Vec3T<S>& euler, const Vec3T<S
 
 template <class S>
 void EulerModelT<S>::rhs(const StateT<S>& x, const WrenchT<S>& u, StateT<S>& xdot) const {
+  if (try_rhs(x, u, xdot)) return;
+  // The refusal, named: the checks try_rhs made, in their order, then the singularity.
   require_finite("state x", x);
   require_finite("wrench u", u);
-  if (!try_rhs(x, u, xdot)) euler_acceleration(x.template segment<3>(kEuler), x.template segment<3>(kEulerRate),
+  euler_acceleration(x.template segment<3>(kEuler), x.template segment<3>(kEulerRate),
                                                u.template segment<3>(kTauPhi));  // throws
 }
 

@@ -53,13 +53,13 @@ void PaperSO3ModelT<S>::rhs(const ModelState& s, const WrenchT<S>& u, StateT<S>&
 
 template <class S>
 void PaperSO3ModelT<S>::rhs(const ModelState& s, const WrenchT<S>& u, StateT<S>& xdot) const {
+  if (try_rhs(s, u, xdot)) return;
+  // The refusal, named: the checks try_rhs made, in their order, then the singularity.
   require_finite("state x", s.x);
   require_finite("rotation R", s.R);
   require_finite("wrench u", u);
-  if (!try_rhs(s, u, xdot)) {
-    euler_.euler_acceleration(s.x.template segment<3>(kEuler), s.x.template segment<3>(kEulerRate),
-                              u.template segment<3>(kTauPhi));  // throws: J(xi2) singular
-  }
+  euler_.euler_acceleration(s.x.template segment<3>(kEuler), s.x.template segment<3>(kEulerRate),
+                            u.template segment<3>(kTauPhi));  // throws: J(xi2) singular
 }
 #endif
 

@@ -68,6 +68,11 @@ constexpr int kMaxNewtonSteps = 12;
 
 template <class S>
 S controllability_sigma_min(const SDCPairT<S>& pair) {
+  return controllability_sigma_min<S>(pair, S(0));
+}
+
+template <class S>
+S controllability_sigma_min(const SDCPairT<S>& pair, S sigma_hint) {
   // C = [B, AB] = [[0, E D], [D, A22 D]] for B = [0; D], D = J^-1 diagonal, A = [[0, E], [0, A22]].
   // G = C^T C = [[D^2, K], [K^T, G22]] with K = D A22 D and G22 = D (E^T E + A22^T A22) D.
   // Cauchy interlacing gives lambda_min(G) <= d2_min = min_i D_ii^2, and for lambda < d2_min the
@@ -78,7 +83,10 @@ S controllability_sigma_min(const SDCPairT<S>& pair) {
   // sigma_min(E D)^2 >= 0: Newton on 3 x 3 eigenproblems replaces the 6 x 6 one. From lambda = 0
   // the first step lands at or right of the root (concavity) and at most at g(0); from there
   // Newton decreases monotonically onto it. Where the steps would leave (0, d2_min), or do not
-  // settle, the 6 x 6 Gram solve answers (at rest at hover, where K = 0, for one).
+  // settle, the 6 x 6 Gram solve answers (at rest at hover, where K = 0, for one). A start
+  // lambda_0 in (0, d2_min) right of the root (g < 0) decreases monotonically onto it too; one
+  // left of it (g > 0) lands at or right of it after one step, as from 0. Only a start at 0
+  // can read g(0) ~ 0 as E D singular.
   Mat6T<S> C;
   const Mat3T<S> B2 = pair.B.template block<3, 3>(3, 0);
   const bool shaped = pair.A.template leftCols<3>().isZero(S(0)) && pair.B.template topRows<3>().isZero(S(0)) &&
@@ -97,12 +105,17 @@ S controllability_sigma_min(const SDCPairT<S>& pair) {
   const S tol = S(64) * std::numeric_limits<S>::epsilon() * d2_min;
 
   Eigen::SelfAdjointEigenSolver<Mat3T<S>> es;
-  S lambda = S(0);
+  const S hint2 = sigma_hint * sigma_hint;
+  // Near a rank loss of E (sigma^2 below 1e-4 d2_min) the start is 0, where g(0) ~ 0 reads as
+  // the singularity; from a tiny hint Newton would settle on g's rounding noise instead (~1e-12
+  // in sigma^2 for the paper's vehicle, against ~1e-16 from 0).
+  S lambda = hint2 > S(1e-4) * d2_min && hint2 < d2_min ? hint2 : S(0);
+  const bool from_zero = lambda == S(0);
   for (int k = 0; k < kMaxNewtonSteps; ++k) {
     const Vec3T<S> inv = (d2.array() - lambda).inverse();
     es.computeDirect(G22 - lambda * Mat3T<S>::Identity() - K.transpose() * inv.asDiagonal() * K);
     const S g = es.eigenvalues()(0);
-    if (k == 0 && g <= tol) return std::sqrt(std::max(S(0), g));  // E D singular: so is C
+    if (k == 0 && from_zero && g <= tol) return std::sqrt(std::max(S(0), g));  // E D singular: so is C
     const Vec3T<S> y = inv.cwiseProduct(K * es.eigenvectors().col(0));
     const S next = lambda + g / (S(1) + y.squaredNorm());
     if (!(next >= S(0) && next < d2_min)) break;
@@ -119,7 +132,8 @@ S controllability_sigma_min(const SDCPairT<S>& pair) {
   template SDCPairT<S> so3_attitude_sdc<S>(const Vec3T<S>&, const So3ErrorPointT<S>&);          \
   template Vec3T<S> so3_feedforward_torque<S>(const Vec3T<S>&, const So3ErrorPointT<S>&);       \
   template Vec6T<S> so3_error_rates<S>(const Vec3T<S>&, const So3ErrorPointT<S>&, const Vec3T<S>&); \
-  template S controllability_sigma_min<S>(const SDCPairT<S>&);
+  template S controllability_sigma_min<S>(const SDCPairT<S>&);                                  \
+  template S controllability_sigma_min<S>(const SDCPairT<S>&, S);
 VPFLIP_SO3_SDC_INSTANTIATE(float)
 VPFLIP_SO3_SDC_INSTANTIATE(double)
 #undef VPFLIP_SO3_SDC_INSTANTIATE

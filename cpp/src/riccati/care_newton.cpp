@@ -108,7 +108,7 @@ CareStatus run_newton(Workspace<N, M, S>& w, const CareOptions& o, CareReport& r
     }
     last_was_chord = have_factor;
     if (!have_factor) {
-      w.factor_valid = w.lyap.factor(w.Ac);
+      w.factor_valid = w.lyap.factor(w.Ac, reuse);
       if (!w.factor_valid) return CareStatus::kSingularIteration;
       w.factor_stale = false;
       ++rep.factorizations;

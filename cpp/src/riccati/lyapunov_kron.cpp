@@ -10,7 +10,7 @@ namespace vpflip::detail {
 using linalg::packed_index;
 
 template <int N, int MaxN, class S>
-bool SymmetricLyapunovKron<N, MaxN, S>::factor(const MatN& Ac) noexcept {
+bool SymmetricLyapunovKron<N, MaxN, S>::factor(const MatN& Ac, bool for_reuse) noexcept {
   // Row r = (i,j), i <= j, of Ac^T X + X Ac is sum_k Ac(k,i) X(k,j) + X(i,k) Ac(k,j), where
   // X(p,q) and X(q,p) are one unknown (the packing of linalg/symmetric_pack.hpp).
   const int n = static_cast<int>(Ac.rows());  // N when fixed
@@ -25,7 +25,16 @@ bool SymmetricLyapunovKron<N, MaxN, S>::factor(const MatN& Ac) noexcept {
       }
     }
   }
-  return lu_.compute(op_);
+  has_inverse_ = false;
+  if (!lu_.compute(op_)) return false;
+  if constexpr (kKeepsInverse) {
+    if (for_reuse) {
+      inv_.setIdentity();
+      lu_.solve_in_place(inv_);
+      has_inverse_ = inv_.allFinite();
+    }
+  }
+  return true;
 }
 
 template <int N, int MaxN, class S>
@@ -33,7 +42,16 @@ void SymmetricLyapunovKron<N, MaxN, S>::solve(const MatN& C, MatN& X) const noex
   CareMat<P, 1, MaxP, 1, S> b;
   b.resize(lu_.size());
   linalg::pack_upper<N>(C, b.data());
-  lu_.solve_in_place(b);
+  if constexpr (kKeepsInverse) {
+    if (has_inverse_) {
+      const Eigen::Matrix<S, InvP, 1> c = b;
+      b.noalias() = inv_.lazyProduct(c);
+    } else {
+      lu_.solve_in_place(b);
+    }
+  } else {
+    lu_.solve_in_place(b);
+  }
   X.resize(C.rows(), C.cols());
   linalg::unpack_symmetric<N>(b.data(), X);
 }

@@ -181,6 +181,44 @@ TEST(So3Sdc, ControllabilityMatchesTheSvdAtEveryKindOfPoint) {
   }
 }
 
+// A start from another step's value changes the work, not the answer: hints left and right of
+// the root, far off, and outside the bracket (0, min D_ii) all give the unhinted value, at every
+// kind of point (E singular included, where only the start at 0 returns early).
+TEST(So3Sdc, ControllabilityFromAHintIsTheSameRoot) {
+  std::mt19937 rng(23);
+  std::vector<So3ErrorPoint> points{So3ErrorPoint{}};
+  for (double a : error_angles(rng)) {
+    for (int trial = 0; trial < 3; ++trial) points.push_back(point_at(rng, a));
+  }
+  for (const auto& p : points) {
+    const SDCPair s = so3_attitude_sdc(paper().inertia, p);
+    const double cold = controllability_sigma_min(s);
+    Mat6 C;
+    C << s.B, s.A * s.B;
+    const double scale = Eigen::JacobiSVD<Mat6>(C).singularValues()(0);
+    for (double hint : {cold * 0.5, cold * 0.999, cold, cold * 1.001, cold * 2.0, 1e-9, 1e6, -1.0}) {
+      const double warm = controllability_sigma_min(s, hint);
+      EXPECT_NEAR(warm * warm, cold * cold, 1e-12 * scale * scale) << "hint " << hint;
+      if (cold > 1e-3 * scale) EXPECT_NEAR(warm, cold, 1e-10 * cold) << "hint " << hint;
+    }
+  }
+}
+
+// Near a rank loss of E the previous step's small value is no start: the iteration begins at 0,
+// where g(0) ~ 0 reads as the singularity, and returns exactly the unhinted value (from a tiny
+// start Newton would settle on g's rounding noise, ~1e-6 in sigma here).
+TEST(So3Sdc, ControllabilityAtARankLossIgnoresASmallHint) {
+  std::mt19937 rng(29);
+  for (double a : {kPi / 2, kPi}) {
+    const SDCPair s = so3_attitude_sdc(paper().inertia, point_at(rng, a));
+    const double d_min = s.B.block<3, 3>(3, 0).diagonal().cwiseAbs().minCoeff();
+    const double cold = controllability_sigma_min(s);
+    for (double hint : {1e-6 * d_min, 1e-3 * d_min, 0.009 * d_min}) {
+      EXPECT_EQ(controllability_sigma_min(s, hint), cold) << "a = " << a << ", hint " << hint;
+    }
+  }
+}
+
 // A pair of another shape (A's left columns not zero) gets the general Gram solve.
 TEST(So3Sdc, ControllabilityOfAnyOtherPairIsTheSmallestSingularValue) {
   std::mt19937 rng(20);

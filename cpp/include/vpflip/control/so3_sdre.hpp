@@ -44,8 +44,11 @@ class So3SdreControllerT {
   void update(S t, const Input& m, Output& out);
 #endif
 
-  /// Forget the last good gain.
-  void reset() { sdre_.reset(); }
+  /// Forget the last good gain (and the last controllability, the next one's starting point).
+  void reset() {
+    sdre_.reset();
+    controllability_hint_ = S(0);
+  }
   const RegulationConfig& config() const { return config_; }
   const Mat36T<S>& gain() const { return sdre_.gain(); }
   /// The first refusal of the configuration (ok() when none).
@@ -60,6 +63,7 @@ class So3SdreControllerT {
   RegulationOuterLoopT<S> outer_;
   AttitudeSdreT<S> sdre_;  ///< the CARE and the last good gain (solved with the SO(3) pair)
   ConfigError error_;
+  S controllability_hint_ = S(0);  ///< the last step's sigma_min([B, AB]), where the next starts
 };
 using So3SdreController = So3SdreControllerT<double>;
 

@@ -61,4 +61,12 @@ Vec6T<S> so3_error_rates(const Vec3T<S>& inertia, const So3ErrorPointT<S>& p, co
 template <class S>
 S controllability_sigma_min(const SDCPairT<S>& pair);
 
+/// The same, with the Newton iteration started from sigma_hint^2 [-] (e.g. the previous control
+/// step's value: along a maneuver it moves little between steps, and the iteration converges
+/// from either side of the root, so a close start saves most of its 3 x 3 eigenproblems). A
+/// hint outside the bracket (0.01, 1) min_i D_ii starts from 0, as the overload above does (near
+/// a rank loss, where only the start at 0 resolves sigma below sqrt(eps)).
+template <class S>
+S controllability_sigma_min(const SDCPairT<S>& pair, S sigma_hint);
+
 }  // namespace vpflip
