@@ -15,6 +15,9 @@ What it runs, in order (all from the repository root, nothing typed by hand):
   5. ``python bench/compare.py --json``: vpflip next to its NumPy/SciPy peer. Whatever figures it
      writes are read generically (every leaf of its "timings" and "agreement"); when the script is
      missing or fails, BENCHMARKS.md says so and the rest is still written;
+  5b. ``python bench/campaign_throughput.py --json``: 6 s flips per second through the default
+     LocalCluster, the same chunks in a process pool (Dask's overhead) and where a flip's time goes
+     (issue 13); skipped, and said so, without the campaign extra (dask, pyarrow, pandas);
   6. with --compare-revisions BASE: ``python bench/compare_revisions.py --base BASE --json
      build/benchmarks/revisions.json`` (the same figures at BASE and at the working tree, side by
      side; two builds of their own, several minutes each); without it, a revisions.json already
@@ -64,6 +67,9 @@ BENCH_TARGETS = {"BM_GeometricControlStep": ("<=", 5e-6),
                  "BM_RegulationRun6s/gpgv:1": ("<=", 50e-3),
                  "BM_DreSweepsBoth": ("<=", 10e-3)}
 TPBVP_TARGET = ("<=", 0.3)
+#: Issue 13: the metrics-only 6 s run, the LocalCluster's flips per second, Dask's overhead.
+BENCH_TARGETS["BM_RegulationRun6sMetricsOnly"] = ("<=", 10e-3)
+CAMPAIGN_TARGETS = {"campaign_flips_per_s": (">=", 100.0), "dask_overhead_pct": ("<=", 10.0)}
 #: Targets on bench/compare.py's figures, by their key path in its JSON "timings" (issue 7),
 #: each with the plain name the targets table gives it.
 PEER_TARGETS = {
@@ -108,6 +114,8 @@ def plain_label(r: dict[str, str]) -> str:
                 return f"{ctrl} control step in the closed loop: {what}"
     if g == "Google Benchmark":
         return f.split(" (`", 1)[0]
+    if g.startswith("campaigns"):
+        return f.split(" (", 1)[0]
     if g.startswith("TPBVP"):
         return "TPBVP solve, derivation cached"
     entry = PEER_TARGETS.get(tuple(f.split(" / ")))
@@ -284,6 +292,44 @@ def compare(quick: bool, raw: Path) -> tuple[dict[str, Any] | None, str]:
         return json.loads(out.read_text()), ""
     except json.JSONDecodeError as e:
         return None, f"bench/compare.py wrote a JSON file that does not parse ({e.msg}): no peer figures."
+
+
+def campaign_throughput(quick: bool, raw: Path) -> tuple[dict[str, Any] | None, str]:
+    try:
+        import distributed  # noqa: F401, PLC0415
+    except ImportError:
+        return None, "the campaign extra (vpflip[campaign]: dask, pyarrow, pandas) is not installed: no throughput."
+    out = raw / "campaign.json"
+    out.unlink(missing_ok=True)
+    size = ["--flips", "40", "--repeats", "1", "--runs", "3"] if quick else ["--flips", "400", "--repeats", "3"]
+    r = run([sys.executable, str(ROOT / "bench" / "campaign_throughput.py"), "--json", str(out)] + size,
+            raw / "campaign.log")
+    if r.returncode != 0 or not out.is_file():
+        return None, (f"bench/campaign_throughput.py exited with status {r.returncode}: no throughput figures "
+                      "(its output is kept in build/benchmarks/campaign.log).")
+    return json.loads(out.read_text()), ""
+
+
+def campaign_rows(c: dict[str, Any]) -> list[dict[str, str]]:
+    g = "campaigns (issue 13)"
+    how = f"{c['flips']} flips, {c['workers']} workers, chunks of {c['chunk']}, median of the repeats"
+    rows = []
+    for key, label in (("campaign_flips_per_s", "6 s flips at 1 kHz through run_campaign on the default "
+                        "LocalCluster (Parquet written)"),
+                       ("dask_tasks_flips_per_s", "the same chunks as bare Dask tasks"),
+                       ("pool_flips_per_s", "the same chunks in a ProcessPoolExecutor")):
+        t = CAMPAIGN_TARGETS.get(key)
+        rows.append(row(g, f"{label} ({how})", f"{c[key]:.1f} flips/s",
+                        fmt_target(t, "count") + (" flips/s" if t else ""), met(c[key], t)))
+    for key, label in (("dask_overhead_pct", "Dask's overhead: pool / bare Dask tasks - 1"),
+                       ("campaign_overhead_pct", "the campaign's overhead (files, bookkeeping): pool / run_campaign - 1")):
+        t = CAMPAIGN_TARGETS.get(key)
+        rows.append(row(g, label, f"{c[key]:.1f} %", fmt_target(t, "count") + (" %" if t else ""), met(c[key], t)))
+    rows.append(row(g, "where one flip's time goes: the compiled loop / the Python around it (configuration, "
+                    "hover check, metrics) / the trial's scenario (sampling, validation), medians",
+                    " / ".join(fmt_time(ms * 1e-3) for ms in (c["core_loop_ms"], c["metrics_only_ms"] - c["core_loop_ms"],
+                                                              c["scenario_ms"]))))
+    return rows
 
 
 def revisions(args: argparse.Namespace) -> dict[str, Any] | None:
@@ -568,6 +614,8 @@ def main(argv: list[str] | None = None) -> int:
     print("+ TPBVP solves (vpflip.solve_flip_trajectory)", flush=True)
     tp = tpbvp_solve(2 if args.quick else 7)
     cmp_res, cmp_note = compare(args.quick, raw)
+    print("+ campaign throughput (bench/campaign_throughput.py)", flush=True)
+    camp_res, camp_note = campaign_throughput(args.quick, raw)
     rev_res = revisions(args)
 
     rows: list[dict[str, str]] = []
@@ -618,6 +666,8 @@ def main(argv: list[str] | None = None) -> int:
     rows.append(row("TPBVP (section 4)", f"vpflip.solve_flip_trajectory, derivation cached (median of "
                     f"{tp['repeats']}; min {fmt_time(tp['min_s'])})", fmt_time(tp["median_s"]),
                     fmt_target(TPBVP_TARGET, "time"), met(tp["median_s"], TPBVP_TARGET)))
+    if camp_res is not None:
+        rows += campaign_rows(camp_res)
     agreement: list[dict[str, str]] = []
     if cmp_res is not None:
         t_rows, agreement = compare_rows(cmp_res)
@@ -654,6 +704,8 @@ def main(argv: list[str] | None = None) -> int:
               + (f"; missed: {', '.join(r['figure'] for r in missed)}." if missed else ".")]
     if cmp_note:
         lines += ["", f"Note: {cmp_note}"]
+    if camp_note:
+        lines += ["", f"Note: {camp_note}"]
     if agreement:
         lines += ["", "## Agreement with the peer (bench/compare.py)", "",
                   "The peer is the same computation in NumPy/SciPy (bench/peer.py); these differences "
