@@ -10,8 +10,10 @@
 #include <vpflip/model/so3_sdc.hpp>
 #include <vpflip/sim/runs.hpp>
 #include <vpflip/so3.hpp>
+#include <vpflip/support/heap_counter.hpp>
 
 #include <cmath>
+#include <vector>
 
 using namespace vpflip;
 using namespace vpflip::control;
@@ -178,6 +180,36 @@ TEST(So3Sdre, PapersGeometricSdreNamesTheEulerSingularityOfThePitchFlip) {
   const auto x = r.log.get("x");
   EXPECT_TRUE(x.allFinite());
   EXPECT_GT(r.metrics.final_position_error, 1.0);
+}
+
+// Issue 14: the step allocates nothing, over every path of a closed-loop pitch flip (the cold
+// first solve, chord steps, refactorizations, the controllability iteration from its last
+// value): a fresh controller replays the flip's 6001 measured states inside a heap counter.
+TEST(So3Sdre, ControlStepAllocatesNothingOverAPitchFlip) {
+  RegulationConfig c = RegulationConfig::paper();
+  c.desired.flip = minimum_jerk(FlipAxis::kPitch, kPi);
+  const auto r = sim::run_regulation(QuadrotorParams::paper(), sim::RegulationController::kSo3Sdre, c,
+                                     AllocatorOptions{}, rigid_body_run());
+  ASSERT_TRUE(r.ok) << r.message;
+  const auto x = r.log.get("x"), R = r.log.get("R"), w = r.log.get("omega");
+  std::vector<Measurement> ms(static_cast<std::size_t>(r.log.rows()));
+  for (int k = 0; k < r.log.rows(); ++k) {
+    auto& m = ms[static_cast<std::size_t>(k)];
+    m.x = x.row(k).transpose();
+    for (int i = 0; i < 9; ++i) m.R(i / 3, i % 3) = R(k, i);
+    m.omega = w.row(k).transpose();
+  }
+  So3SdreController ctrl(QuadrotorParams::paper(), c);
+  ControlOutput out;
+  int accepted = 0;
+  vpflip::support::HeapCounter counter;
+  for (std::size_t k = 0; k < ms.size(); ++k) {
+    ctrl.update(1e-3 * static_cast<double>(k), ms[k], out);
+    accepted += out.care_status == CareStatus::kOk;
+  }
+  const auto n = counter.allocations();
+  EXPECT_EQ(n, 0u);
+  EXPECT_EQ(accepted, static_cast<int>(ms.size()));
 }
 
 }  // namespace
