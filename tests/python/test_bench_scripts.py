@@ -48,7 +48,8 @@ def test_write_benchmarks_quick_smoke(tmp_path):
     assert "Quick smoke run" in text and "## Machine" in text
     for figure in ("p50 of 2000 steps", "heap allocations inside the step calls", "BM_GeometricControlStep",
                    "BM_DreSweepsBoth", "vpflip.solve_flip_trajectory", "machine floor", "paced at 1 kHz",
-                   "control_step / ratio_peer_over_vpflip_median"):
+                   "control_step / ratio_peer_over_vpflip_median",
+                   "through run_campaign on the default LocalCluster", "Dask's overhead"):
         assert figure in text, figure
     assert str(ROOT) not in text and str(Path.home()) not in text  # no path of the machine
 
