@@ -11,8 +11,11 @@ MEMORY
 }
 
 /* The main stack's size, reserved as a section of its own so that the map file and
- * `size -A` show it; the image paints it to measure the step's use (stack_paint.cpp). */
-__stack_size = 16K;
+ * `size -A` show it; the image paints it to measure the step's use (stack_paint.cpp). The step
+ * needs 1-4 KiB; construction needs far more: TranslationLqrT's constructor solves eq. 26 with a
+ * CareSolverT<6, 3, float> on its stack (a 15 248 B frame, -fstack-usage), which with its callers
+ * outgrew 16 KiB and overwrote the self-test's .bss below the stack. */
+__stack_size = 20K;
 
 ENTRY(Reset_Handler)
 

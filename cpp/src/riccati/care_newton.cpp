@@ -3,6 +3,8 @@
 // polishing of the cold methods' results. See care_internal.hpp for the numerical notes.
 #include "riccati/care_internal.hpp"
 
+#include <type_traits>
+
 namespace vpflip::care_impl {
 
 namespace {
@@ -15,13 +17,21 @@ constexpr double kChordStale = 0.02;
 // the plain previous solution (saves an evaluation per step).
 constexpr double kExtrapolationGood = 1e-4;
 
-// w.Xc from w.X, w.X_prev, w.X_prev2.
+// w.Xc from w.X, w.X_prev, w.X_prev2, w.X_prev3.
 template <int N, int M, class S>
 void extrapolate(Workspace<N, M, S>& w) noexcept {
   // Polynomial extrapolation in time of the last solutions (equally spaced control steps):
-  // quadratic 3 X_k-1 - 3 X_k-2 + X_k-3 when three are consecutive, else linear. Along a smooth
-  // trajectory the warm-start residual drops from O(h) to O(h^3) (1e-3 -> 1e-7 on a 1 kHz flip).
-  if (w.consecutive_ok >= 3) {
+  // cubic 4 X_k-1 - 6 X_k-2 + 4 X_k-3 - X_k-4 when four are consecutive, quadratic
+  // 3 X_k-1 - 3 X_k-2 + X_k-3 when three are, else linear. Along a smooth trajectory the
+  // warm-start residual drops from O(h) to O(h^4): on the paper's 6 s flip the cubic start
+  // needs fewer chord steps than the quadratic one (the whole run 142.998 M -> 130.317 M x86-64
+  // instructions, callgrind), its rounding (8.3 times X's against 4.4) far below the target.
+  // In float that rounding is near the target itself (refine_tolerance 1e-6 against eps 6e-8):
+  // the cubic start then needed more chord steps and refactorizations, not fewer (the flight's
+  // float step 18 995 -> 19 825 x86-64 instructions), so float stays quadratic.
+  if (std::is_same_v<S, double> && w.consecutive_ok >= 4) {
+    w.Xc = S(4) * (w.X + w.X_prev2) - S(6) * w.X_prev - w.X_prev3;
+  } else if (w.consecutive_ok >= 3) {
     w.Xc = S(3) * (w.X - w.X_prev) + w.X_prev2;
   } else {
     w.Xc = S(2) * w.X - w.X_prev;

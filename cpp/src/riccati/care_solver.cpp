@@ -346,7 +346,7 @@ CareSolverT<N, M, S>::CareSolverT(int states, int inputs, const CareOptions& opt
   w_.H.setZero(2 * n, 2 * n);
   w_.Q_seen.setZero(n, n);
   w_.R_seen.setZero(m, m);
-  for (auto* mat : {&w_.Xc, &w_.X_prev, &w_.X_prev2, &w_.AtX, &w_.XGX, &w_.Res, &w_.Ac, &w_.D,
+  for (auto* mat : {&w_.Xc, &w_.X_prev, &w_.X_prev2, &w_.X_prev3, &w_.AtX, &w_.XGX, &w_.Res, &w_.Ac, &w_.D,
                     &w_.T1, &w_.T2, &w_.T3, &w_.E, &w_.Gk, &w_.Hk, &w_.X}) {
     mat->setZero(n, n);
   }
@@ -423,9 +423,10 @@ CareStatus CareSolverT<N, M, S>::solve(const MatA& A, const MatB& B, const MatA&
       }
     }
     if (st == CareStatus::kOk) {
+      w_.X_prev3 = w_.X_prev2;
       w_.X_prev2 = w_.X_prev;
       w_.X_prev = w_.X;
-      w_.consecutive_ok = std::min(w_.consecutive_ok + 1, 3);
+      w_.consecutive_ok = std::min(w_.consecutive_ok + 1, 4);
       w_.X = w_.Xc;
       w_.K = w_.Kc;
       w_.has_solution = true;

@@ -53,8 +53,8 @@ struct CareWorkspace {
   bool dichotomy = false;  ///< a cold iteration converged this solve (H has no axis eigenvalue)
   bool factor_valid = false;  ///< lyap holds the operator of a recent closed loop
   bool factor_stale = false;  ///< its chord steps contracted poorly: refactor next time
-  MatA X_prev, X_prev2;       ///< the solutions before X (extrapolation of warm starts)
-  int consecutive_ok = 0;     ///< how many of X, X_prev, X_prev2 are consecutive successes
+  MatA X_prev, X_prev2, X_prev3;  ///< the solutions before X (extrapolation of warm starts)
+  int consecutive_ok = 0;     ///< how many of X, X_prev, X_prev2, X_prev3 are consecutive successes
 
   // Method workspace.
   SymmetricLyapunovKron<N, kMaxN, S> lyap;
