@@ -8,6 +8,8 @@
 // paper's geometric SDRE 2e-3, since float raises its e_R denominator floor to 1e-2
 // (ScalarThresholds<float>::e_R_floor, a documented reading), which changes e_R near the half
 // turn (measured 5.0e-4).
+#include "regulation_fixtures.hpp"
+
 #include <gtest/gtest.h>
 #include <vpflip/control/regulation.hpp>
 #include <vpflip/sim.hpp>
@@ -17,6 +19,7 @@
 
 using namespace vpflip;
 using namespace vpflip::control;
+using vpflip::test_support::measurements_of;
 
 namespace {
 
@@ -25,21 +28,6 @@ RegulationConfig pitch_flip_config() {
   c.desired.flip.axis = FlipAxis::kPitch;
   c.desired.flip.profile = FlipProfile::kMinimumJerk;
   return c;
-}
-
-// The measurements of a closed-loop run in double, one per control step.
-std::vector<Measurement> measurements_of(sim::RegulationController controller, const RegulationConfig& config,
-                                         const sim::SimConfig& cfg) {
-  const sim::SimResult r = sim::run_regulation(QuadrotorParams::paper(), controller, config, AllocatorOptions{}, cfg);
-  const auto x = r.log.get("x"), R = r.log.get("R"), w = r.log.get("omega");
-  std::vector<Measurement> ms(static_cast<std::size_t>(r.log.rows()));
-  for (int k = 0; k < r.log.rows(); ++k) {
-    Measurement& m = ms[static_cast<std::size_t>(k)];
-    m.x = x.row(k).transpose();
-    for (int i = 0; i < 9; ++i) m.R(i / 3, i % 3) = R(k, i);
-    m.omega = w.row(k).transpose();
-  }
-  return ms;
 }
 
 MeasurementT<float> in_float(const Measurement& m) {

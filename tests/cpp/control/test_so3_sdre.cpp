@@ -188,17 +188,8 @@ TEST(So3Sdre, PapersGeometricSdreNamesTheEulerSingularityOfThePitchFlip) {
 TEST(So3Sdre, ControlStepAllocatesNothingOverAPitchFlip) {
   RegulationConfig c = RegulationConfig::paper();
   c.desired.flip = minimum_jerk(FlipAxis::kPitch, kPi);
-  const auto r = sim::run_regulation(QuadrotorParams::paper(), sim::RegulationController::kSo3Sdre, c,
-                                     AllocatorOptions{}, rigid_body_run());
-  ASSERT_TRUE(r.ok) << r.message;
-  const auto x = r.log.get("x"), R = r.log.get("R"), w = r.log.get("omega");
-  std::vector<Measurement> ms(static_cast<std::size_t>(r.log.rows()));
-  for (int k = 0; k < r.log.rows(); ++k) {
-    auto& m = ms[static_cast<std::size_t>(k)];
-    m.x = x.row(k).transpose();
-    for (int i = 0; i < 9; ++i) m.R(i / 3, i % 3) = R(k, i);
-    m.omega = w.row(k).transpose();
-  }
+  const std::vector<Measurement> ms = measurements_of(sim::RegulationController::kSo3Sdre, c, rigid_body_run());
+  ASSERT_EQ(ms.size(), 6001u);
   So3SdreController ctrl(QuadrotorParams::paper(), c);
   ControlOutput out;
   int accepted = 0;
