@@ -28,6 +28,12 @@ RotorVecT<S> null_vector() {
   return RotorVecT<S>(S(0.5), S(-0.5), S(0.5), S(-0.5));
 }
 
+/// ||M||_1, the largest column sum of |M|.
+template <class S>
+S norm1(const Mat3T<S>& M) {
+  return M.cwiseAbs().colwise().sum().maxCoeff();
+}
+
 /// Smallest step of the Newton bracket search [-, units of C_T]: the double value as it was;
 /// in float 1e-9 is below the spacing of t (~0.01-0.1: ulp ~ 1e-9 to 7e-9), so the first
 /// probes would not move: 1e-6 (~10 eps_f at |t| = 1).
@@ -66,11 +72,16 @@ RotorVecT<S> VariablePitchAllocatorT<S>::eq20(const Vec3T<S>& zeta, S s, const R
     const RotorVecS lam_inv = lam.cwiseInverse();
     const Mat3T<S> M = A_ * lam_inv.asDiagonal() * A_.transpose();  // A Lambda^-1 A^T of eq. 19
     if (M.allFinite()) {
-      const Eigen::PartialPivLU<Mat3T<S>> lu(M);
-      const S rcond = lu.rcond();
+      // The 3 x 3 inverse by cofactors, and with it the reciprocal condition in the 1-norm
+      // exactly (an LU factorization would only estimate it, at several times the cost).
+      Mat3T<S> M_inv;
+      S det = S(0);
+      bool invertible = false;
+      M.computeInverseAndDetWithCheck(M_inv, det, invertible, S(0));
+      const S rcond = invertible ? S(1) / (norm1(M) * norm1(M_inv)) : S(0);
       if (rcond >= rcond_min_) {
         // eq. 20: C_T = Lambda^-1 A^T (A Lambda^-1 A^T)^-1 zeta
-        const RotorVecS ct = lam_inv.asDiagonal() * (A_.transpose() * lu.solve(zeta));
+        const RotorVecS ct = lam_inv.asDiagonal() * (A_.transpose() * (M_inv * zeta));
         if (ct.allFinite()) return ct;
       }
     }

@@ -398,6 +398,27 @@ TEST(Allocation, SingularLambdaFallsBackToWAndNeverReturnsNaN) {
   }
 }
 
+TEST(Allocation, RcondMinGatesEq20OnTheExactReciprocalConditionOfALambdaInverseATranspose) {
+  // At hover with no yaw command Lambda = I, so eq. 20's matrix is A A^T: its reciprocal
+  // condition in the 1-norm, computed here from the full inverse, is where rcond_min starts to
+  // send the evaluation to the Lambda = W fallback (same C_T here, flagged kFallback).
+  const VariablePitchAllocator ref(QuadrotorParams::paper(), AllocatorOptions{});
+  const auto& A = ref.constraint_matrix();
+  const Mat3 M = A * A.transpose();
+  const auto norm1 = [](const Mat3& m) { return m.cwiseAbs().colwise().sum().maxCoeff(); };
+  const double rcond = 1.0 / (norm1(M) * norm1(M.inverse()));
+  ASSERT_GT(rcond, 0.01);  // ~0.025: well conditioned
+  const Wrench hover(0.468 * 9.81, 0.0, 0.0, 0.0);
+  for (const double factor : {0.99, 1.01}) {
+    AllocatorOptions o = options(AllocationMode::kOneStep, YawLaw::kSignedSqrt, LambdaGuard::kNone);
+    o.rcond_min = factor * rcond;
+    const VariablePitchAllocator alloc(QuadrotorParams::paper(), o);
+    const AllocationResult r = alloc.allocate(hover, alloc.hover_ct());
+    EXPECT_EQ(r.lambda_status, factor < 1.0 ? LambdaStatus::kOk : LambdaStatus::kFallback) << factor;
+    EXPECT_LT((r.ct_unsaturated - alloc.hover_ct()).cwiseAbs().maxCoeff(), 1e-15) << factor;
+  }
+}
+
 TEST(Allocation, ZeroYawWeightIsThePlainPseudoInverse) {
   AllocatorOptions o;
   o.yaw_weight = 0.0;

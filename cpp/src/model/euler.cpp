@@ -12,15 +12,24 @@
 
 namespace vpflip {
 
+namespace {
+
+/// W from the sines and cosines of roll (sf, cf) and pitch (st, ct).
 template <class S>
-Mat3T<S> euler_rate_matrix(const Vec3T<S>& euler) {
-  const S sf = std::sin(euler(0)), cf = std::cos(euler(0));
-  const S st = std::sin(euler(1)), ct = std::cos(euler(1));
+Mat3T<S> euler_rate_matrix_from(S sf, S cf, S st, S ct) {
   Mat3T<S> W;
   W << S(1.0), S(0.0), -st,  //
       S(0.0), cf, sf * ct,  //
       S(0.0), -sf, cf * ct;
   return W;
+}
+
+}  // namespace
+
+template <class S>
+Mat3T<S> euler_rate_matrix(const Vec3T<S>& euler) {
+  return euler_rate_matrix_from(std::sin(euler(0)), std::cos(euler(0)), std::sin(euler(1)),
+                                std::cos(euler(1)));
 }
 
 template <class S>
@@ -98,6 +107,23 @@ Mat3T<S> coriolis_matrix(const Vec3T<S>& inertia, const Vec3T<S>& euler, const V
 template <class S>
 bool euler_singular(const Vec3T<S>& euler) {
   return !(std::abs(std::cos(euler(1))) >= ScalarThresholds<S>::euler_singularity_cos);
+}
+
+template <class S>
+bool try_euler_inertia_inverse_and_coriolis(const Vec3T<S>& inertia, const Vec3T<S>& euler,
+                                            const Vec3T<S>& euler_rate, Mat3T<S>& J_inv,
+                                            Mat3T<S>& C) noexcept {
+  const EulerTrig<S> g(euler);
+  if (!(std::abs(g.ct) >= ScalarThresholds<S>::euler_singularity_cos)) {  // euler_singular()
+    J_inv.setConstant(std::numeric_limits<S>::quiet_NaN());
+    C.setConstant(std::numeric_limits<S>::quiet_NaN());
+    return false;
+  }
+  const Mat3T<S> W = euler_rate_matrix_from(g.sf, g.cf, g.st, g.ct);
+  const Mat3T<S> J = W.transpose() * inertia.asDiagonal() * W;  // euler_inertia_matrix()
+  J_inv = J.inverse();
+  C = coriolis_from(inertia, g, euler_rate);
+  return true;
 }
 
 template <class S>
@@ -200,6 +226,9 @@ StateT<S> EulerModelT<S>::rhs(const StateT<S>& x, const WrenchT<S>& u) const {
   template Mat3T<S> euler_inertia_matrix<S>(const Vec3T<S>&, const Vec3T<S>&);                  \
   template Mat3T<S> coriolis_matrix<S>(const Vec3T<S>&, const Vec3T<S>&, const Vec3T<S>&);      \
   template bool euler_singular<S>(const Vec3T<S>&);                                             \
+  template bool try_euler_inertia_inverse_and_coriolis<S>(const Vec3T<S>&, const Vec3T<S>&,     \
+                                                          const Vec3T<S>&, Mat3T<S>&,           \
+                                                          Mat3T<S>&) noexcept;                  \
   template Vec3T<S> generalized_torque_from_body<S>(const Vec3T<S>&, const Vec3T<S>&);          \
   template class EulerModelT<S>;
 VPFLIP_EULER_INSTANTIATE(float)

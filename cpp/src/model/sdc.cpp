@@ -33,14 +33,12 @@ bool try_attitude_sdc(const QuadrotorParams& params, const Vec3T<S>& euler, cons
   // eq. 23
   p = SDCPairT<S>{};
   const Vec3T<S> inertia = params.inertia.template cast<S>();
-  const Mat3T<S> C = coriolis_matrix(inertia, euler, euler_rate);
-  const Mat3T<S> J = euler_inertia_matrix(inertia, euler);
-  if (euler_singular(euler)) {
+  Mat3T<S> Jinv, C;
+  if (!try_euler_inertia_inverse_and_coriolis(inertia, euler, euler_rate, Jinv, C)) {
     p.A.setConstant(std::numeric_limits<S>::quiet_NaN());
     p.B.setConstant(std::numeric_limits<S>::quiet_NaN());
     return false;
   }
-  const Mat3T<S> Jinv = J.inverse();
   p.A.template block<3, 3>(0, 3).setIdentity();
   p.A.template block<3, 3>(3, 3) = -Jinv * C;
   p.B.template block<3, 3>(3, 0) = Jinv;

@@ -19,7 +19,8 @@
 //  - Stability of A - B K is certified by Lyapunov's theorem when possible: with X > 0 and
 //    -(Ac^T X + X Ac) > tau I, every eigenvalue has Re(lambda) <= -tau / (2 ||X||). Two 6x6
 //    Cholesky factorizations instead of an eigenvalue decomposition; the eigenvalues are computed
-//    only when the certificate fails (e.g. Q and X G X leave a direction unweighted).
+//    only when the certificate fails (e.g. Q and X G X leave a direction unweighted). Every
+//    accepted solution is certified; a warm start only when it is far from a solution.
 //  - Speed (6x3, measured in bench/bench_care.cpp): the per-step path is warm Newton-Kleinman
 //    from the time-extrapolated previous solutions (warm-start residual ~1e-7 instead of ~1e-3
 //    at 1 kHz), with the 21x21 Lyapunov LU reused across steps (chord steps, ~2.7 substitutions
@@ -144,15 +145,17 @@ CareStatus validate_inputs(Workspace<N, M, S>& w, const CareOptions& o, CareRepo
                            const typename Workspace<N, M, S>::MatB& B,
                            const typename Workspace<N, M, S>::MatA& Q,
                            const typename Workspace<N, M, S>::MatR& R) noexcept;
-/// Residual pieces for w.Xc: AtX, V, XGX, Kc, Res, residual, denominator.
+/// Residual pieces for w.Xc: AtX, V, XGX, Res, residual, denominator.
 template <int N, int M, class S>
 void evaluate(Workspace<N, M, S>& w) noexcept;
-/// Lyapunov certificate that X > 0 and max Re eig(Ac) < -margin (negLyap = -(Ac^T X + X Ac)).
+/// The gain and closed loop of the evaluated w.Xc: Kc = R^-1 B^T X, Ac = A - B Kc (formed once
+/// per evaluation, and only where a factorization or a certificate needs them).
 template <int N, int M, class S>
-bool stability_certified(const Workspace<N, M, S>& w, const CareOptions& o,
-                         const typename Workspace<N, M, S>::MatA& Ac,
-                         const typename Workspace<N, M, S>::MatA& X,
-                         const typename Workspace<N, M, S>::MatA& negLyap) noexcept;
+void closed_loop(Workspace<N, M, S>& w) noexcept;
+/// Lyapunov certificate that w.Xc > 0 and max Re eig(w.Ac) < -margin, for the evaluated w.Xc
+/// and its closed loop (closed_loop); may use w.T1.
+template <int N, int M, class S>
+bool stability_certified(Workspace<N, M, S>& w, const CareOptions& o) noexcept;
 /// max Re eig(Ac) < -stability_margin * ||Ac||_F from the eigenvalues.
 template <int N, int M, class S>
 bool eigenvalues_stable(Workspace<N, M, S>& w, const CareOptions& o,

@@ -16,6 +16,8 @@ constexpr double kChordStale = 0.02;
 // An extrapolated warm start with a residual below this is used without comparing it with
 // the plain previous solution (saves an evaluation per step).
 constexpr double kExtrapolationGood = 1e-4;
+// A warm start with a residual above this is checked to stabilize A - B K before the steps.
+constexpr double kCertifiedStart = 1e-4;
 
 // w.Xc from w.X, w.X_prev, w.X_prev2, w.X_prev3.
 template <int N, int M, class S>
@@ -68,12 +70,16 @@ CareStatus run_newton(Workspace<N, M, S>& w, const CareOptions& o, CareReport& r
     evaluate(w);
   }
   if (!std::isfinite(w.residual)) return CareStatus::kNoConvergence;
-  w.Ac = w.A;
-  w.Ac.noalias() -= w.B * w.Kc;
-  if (warm) {
-    // Kleinman's iteration needs a stabilizing start: A - B K(X_0) Hurwitz.
-    w.T1 = S(2) * w.XGX - w.AtX - w.AtX.transpose();  // -(Ac^T X + X Ac)
-    if (!stability_certified(w, o, w.Ac, w.Xc, w.T1) && !eigenvalues_stable(w, o, w.Ac)) {
+  if (warm && !(w.residual <= S(kCertifiedStart))) {
+    // Kleinman's iteration needs a stabilizing start: A - B K(X_0) Hurwitz. A start this far
+    // from a solution is certified before any step is taken (else the solve falls back to a
+    // cold method at once). A closer one is not: what the solve accepts is certified anyway
+    // (check_candidate), and a start near a solution that is not the stabilizing one ends
+    // there as kNotStabilizing, with the same fallback. On the paper's flips the warm start's
+    // residual is ~1e-9, and the start's two Cholesky factorizations and closed loop were a
+    // tenth of the control step.
+    closed_loop(w);
+    if (!stability_certified(w, o) && !eigenvalues_stable(w, o, w.Ac)) {
       return CareStatus::kWarmStartNotStabilizing;
     }
   }
@@ -101,8 +107,6 @@ CareStatus run_newton(Workspace<N, M, S>& w, const CareOptions& o, CareReport& r
       if (w.residual > previous) {  // the stale operator made it worse: undo the step
         w.Xc -= w.D;
         evaluate(w);
-        w.Ac = w.A;
-        w.Ac.noalias() -= w.B * w.Kc;
       }
       have_factor = false;
     } else if (steps > 0 && w.residual > S(0.5) * previous) {
@@ -118,6 +122,7 @@ CareStatus run_newton(Workspace<N, M, S>& w, const CareOptions& o, CareReport& r
     }
     last_was_chord = have_factor;
     if (!have_factor) {
+      closed_loop(w);
       w.factor_valid = w.lyap.factor(w.Ac, reuse);
       if (!w.factor_valid) return CareStatus::kSingularIteration;
       w.factor_stale = false;
@@ -131,8 +136,6 @@ CareStatus run_newton(Workspace<N, M, S>& w, const CareOptions& o, CareReport& r
     ++steps;
     evaluate(w);
     if (!std::isfinite(w.residual)) return CareStatus::kNoConvergence;
-    w.Ac = w.A;
-    w.Ac.noalias() -= w.B * w.Kc;
   }
 }
 

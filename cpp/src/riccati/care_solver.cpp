@@ -109,7 +109,12 @@ CareStatus validate_inputs(Workspace<N, M, S>& w, const CareOptions& o, CareRepo
   }
   // Weights equal to the last validated ones are finite (a NaN never compares equal).
   const bool weights_seen = w.weights_valid && Q == w.Q_seen && R == w.R_seen;
-  if (first_non_finite(A, row, col, value)) {
+  // The entry-by-entry search names the first non-finite entry; the vectorized test passes the
+  // usual finite A and B without it.
+  const bool plant_finite = A.allFinite() && B.allFinite();
+  if (plant_finite && weights_seen) {
+    // nothing to report
+  } else if (first_non_finite(A, row, col, value)) {
     quantity = "A";
   } else if (first_non_finite(B, row, col, value)) {
     quantity = "B";
@@ -151,6 +156,7 @@ CareStatus validate_inputs(Workspace<N, M, S>& w, const CareOptions& o, CareRepo
     // Asymmetry within symmetry_tolerance is symmetrized away.
     w.R = S(0.5) * (R + R.transpose());
     w.Q = S(0.5) * (Q + Q.transpose());
+    w.q_norm = w.Q.norm();
     w.Rchol.compute(w.R);
     if (w.Rchol.info() != Eigen::Success) {  // not expected once the eigenvalues passed
       rep.quantity = "R";
@@ -166,21 +172,47 @@ CareStatus validate_inputs(Workspace<N, M, S>& w, const CareOptions& o, CareRepo
   }
   w.A = A;
   w.B = B;
+  w.closed_loop_valid = false;
   w.W.noalias() = w.Linv * w.B.transpose();  // W = L^-1 B^T, so G = B R^-1 B^T = W^T W
   return CareStatus::kOk;
 }
 
 template <int N, int M, class S>
 void evaluate(Workspace<N, M, S>& w) noexcept {
+  const int n = w.n(), m = w.m();
   w.AtX.noalias() = w.A.transpose() * w.Xc;
   w.V.noalias() = w.W * w.Xc;
-  w.XGX.noalias() = w.V.transpose() * w.V;
-  w.Res = w.AtX + w.AtX.transpose() - w.XGX + w.Q;  // eq. 26/27 residual
-  w.Kc.noalias() = w.Linv.transpose() * w.V;  // K = L^-T V = R^-1 B^T X
-  w.denominator = S(2) * w.AtX.norm() + w.XGX.norm() + w.Q.norm();
-  const S num = w.Res.norm();
+  // X G X = V^T V and the eq. 26/27 residual A^T X + X A - X G X + Q, both symmetric: each
+  // entry of the upper triangle once, mirrored, the squared Frobenius norms summed on the way.
+  S xgx_sq = S(0), res_sq = S(0);
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i <= j; ++i) {
+      S g = w.V(0, i) * w.V(0, j);
+      for (int k = 1; k < m; ++k) g += w.V(k, i) * w.V(k, j);
+      const S r = ((w.AtX(i, j) + w.AtX(j, i)) - g) + w.Q(i, j);
+      w.XGX(i, j) = g;
+      w.XGX(j, i) = g;
+      w.Res(i, j) = r;
+      w.Res(j, i) = r;
+      const S weight = i == j ? S(1) : S(2);
+      xgx_sq += weight * (g * g);
+      res_sq += weight * (r * r);
+    }
+  }
+  w.denominator = S(2) * w.AtX.norm() + std::sqrt(xgx_sq) + w.q_norm;
+  const S num = std::sqrt(res_sq);
   w.residual = w.denominator > S(0) ? num / w.denominator : (num == S(0) ? S(0) : kInf<S>);
   if (!std::isfinite(w.residual)) w.residual = kInf<S>;
+  w.closed_loop_valid = false;
+}
+
+template <int N, int M, class S>
+void closed_loop(Workspace<N, M, S>& w) noexcept {
+  if (w.closed_loop_valid) return;
+  w.Kc.noalias() = w.Linv.transpose() * w.V;  // K = L^-T V = R^-1 B^T X
+  w.Ac = w.A;
+  w.Ac.noalias() -= w.B * w.Kc;
+  w.closed_loop_valid = true;
 }
 
 namespace {
@@ -199,19 +231,17 @@ bool positive_semidefinite(Workspace<N, M, S>& w, const typename Workspace<N, M,
 }  // namespace
 
 template <int N, int M, class S>
-bool stability_certified(const Workspace<N, M, S>& w, const CareOptions& o,
-                         const typename Workspace<N, M, S>::MatA& Ac,
-                         const typename Workspace<N, M, S>::MatA& X,
-                         const typename Workspace<N, M, S>::MatA& negLyap) noexcept {
+bool stability_certified(Workspace<N, M, S>& w, const CareOptions& o) noexcept {
   // Lyapunov: X > 0 and -(Ac^T X + X Ac) >= tau I give, for every eigenpair (lambda, v),
   // 2 Re(lambda) v^* X v <= -tau |v|^2, so max Re(lambda) <= -tau / (2 ||X||_2), which is
-  // <= -stability_margin ||Ac||_F for the tau below; the 64 eps terms cover rounding in negLyap
-  // and in the Cholesky factorizations. The certificate proves X > 0 as well.
-  const S nX = X.norm();
+  // <= -stability_margin ||Ac||_F for the tau below. The certificate proves X > 0 as well.
+  const S nX = w.Xc.norm();
   if (!(nX > S(0))) return false;
-  const S tau = S(2) * S(o.stability_margin) * Ac.norm() * nX +
-                S(64) * kEps<S> * std::max(w.denominator, negLyap.norm());
-  return both_positive_definite(negLyap, tau, X, S(64) * kEps<S> * nX);
+  // The 64 eps terms cover rounding in -(Ac^T X + X Ac) and in the Cholesky factorizations.
+  w.T1 = S(2) * w.XGX - w.AtX - w.AtX.transpose();  // -(Ac^T X + X Ac)
+  const S tau = S(2) * S(o.stability_margin) * w.Ac.norm() * nX +
+                S(64) * kEps<S> * std::max(w.denominator, w.T1.norm());
+  return both_positive_definite(w.T1, tau, w.Xc, S(64) * kEps<S> * nX);
 }
 
 template <int N, int M, class S>
@@ -228,10 +258,8 @@ template <int N, int M, class S>
 CareStatus check_candidate(Workspace<N, M, S>& w, const CareOptions& o) noexcept {
   if (!w.Xc.allFinite() || !std::isfinite(w.residual)) return CareStatus::kNoConvergence;
   if (w.residual > S(o.residual_tolerance)) return CareStatus::kResidualTooLarge;
-  w.Ac = w.A;
-  w.Ac.noalias() -= w.B * w.Kc;
-  w.T1 = S(2) * w.XGX - w.AtX - w.AtX.transpose();  // -(Ac^T X + X Ac)
-  if (stability_certified(w, o, w.Ac, w.Xc, w.T1)) return CareStatus::kOk;
+  closed_loop(w);
+  if (stability_certified(w, o)) return CareStatus::kOk;
   // With Q >= 0 the stabilizing solution is >= 0 (X = int exp(Ac^T t) (Q + K^T R K) exp(Ac t)),
   // so an indefinite X is a numerical failure; with an indefinite Q, X may be indefinite.
   if (w.q_semidefinite && !positive_semidefinite(w, w.Xc, o.psd_tolerance)) {
@@ -277,10 +305,8 @@ CareStatus run_method(Workspace<N, M, S>& w, const CareOptions& o, CareReport& r
       const Workspace<N, M, S>::MatB&, const Workspace<N, M, S>::MatA&,                                \
       const Workspace<N, M, S>::MatR&) noexcept;                                                    \
   template void evaluate<N, M, S>(Workspace<N, M, S>&) noexcept;                                       \
-  template bool stability_certified<N, M, S>(const Workspace<N, M, S>&, const CareOptions&,            \
-                                          const Workspace<N, M, S>::MatA&,                          \
-                                          const Workspace<N, M, S>::MatA&,                          \
-                                          const Workspace<N, M, S>::MatA&) noexcept;                \
+  template void closed_loop<N, M, S>(Workspace<N, M, S>&) noexcept;                                    \
+  template bool stability_certified<N, M, S>(Workspace<N, M, S>&, const CareOptions&) noexcept;        \
   template bool eigenvalues_stable<N, M, S>(Workspace<N, M, S>&, const CareOptions&,                   \
                                          const Workspace<N, M, S>::MatA&) noexcept;                 \
   template CareStatus check_candidate<N, M, S>(Workspace<N, M, S>&, const CareOptions&) noexcept;      \

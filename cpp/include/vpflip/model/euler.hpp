@@ -29,6 +29,13 @@ Mat3T<S> coriolis_matrix(const Vec3T<S>& inertia, const Vec3T<S>& euler, const V
 /// True where J(xi2) and W(xi2) are singular: |cos theta| < ScalarThresholds<S>::
 /// euler_singularity_cos (kEulerSingularityCos in double), or theta is not finite.
 template <class S> bool euler_singular(const Vec3T<S>& euler);
+/// J(xi2)^-1 and C(xi2, xi2dot) together, from one evaluation of the roll and pitch sines and
+/// cosines (the same values as euler_inertia_matrix(...).inverse() and coriolis_matrix). False,
+/// with both NaN, where euler_singular(euler).
+template <class S>
+bool try_euler_inertia_inverse_and_coriolis(const Vec3T<S>& inertia, const Vec3T<S>& euler,
+                                            const Vec3T<S>& euler_rate, Mat3T<S>& J_inv,
+                                            Mat3T<S>& C) noexcept;
 
 /// The generalized torque conjugate to the Euler angles (the tau_B of eq. 4 in Luukkonen's
 /// convention) that does the same work as the body torque tau_body: W(xi2)^T tau_body [N m].
@@ -120,6 +127,8 @@ using EulerModel = EulerModelT<double>;
   extern template Mat3T<S> euler_inertia_matrix<S>(const Vec3T<S>&, const Vec3T<S>&);           \
   extern template Mat3T<S> coriolis_matrix<S>(const Vec3T<S>&, const Vec3T<S>&, const Vec3T<S>&); \
   extern template bool euler_singular<S>(const Vec3T<S>&);                                      \
+  extern template bool try_euler_inertia_inverse_and_coriolis<S>(                               \
+      const Vec3T<S>&, const Vec3T<S>&, const Vec3T<S>&, Mat3T<S>&, Mat3T<S>&) noexcept;        \
   extern template Vec3T<S> generalized_torque_from_body<S>(const Vec3T<S>&, const Vec3T<S>&);   \
   extern template class EulerModelT<S>;
 VPFLIP_EULER_EXTERN(float)

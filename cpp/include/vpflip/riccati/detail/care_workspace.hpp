@@ -44,12 +44,14 @@ struct CareWorkspace {
   MatR R_seen;
   bool weights_valid = false;
   bool q_semidefinite = true;  ///< Q >= 0, so the stabilizing X must be >= 0 too
+  S q_norm = 0;                ///< ||Q||_F (of the validated weights)
 
   // Candidate and its residual pieces.
   MatA Xc, AtX, XGX, Res, Ac, D, T1, T2, T3;
   MatK V, Kc;
   S residual = 0;     ///< relative residual of Xc [-]
   S denominator = 0;  ///< its denominator, in the units of Q
+  bool closed_loop_valid = false;  ///< Kc and Ac belong to the evaluated Xc
   bool dichotomy = false;  ///< a cold iteration converged this solve (H has no axis eigenvalue)
   bool factor_valid = false;  ///< lyap holds the operator of a recent closed loop
   bool factor_stale = false;  ///< its chord steps contracted poorly: refactor next time
