@@ -199,30 +199,61 @@ Vec3T<float> thrust_direction_zyx(float phi, float theta, float psi) {
   return thrust_direction_core(phi, theta, psi);
 }
 
+namespace {
+
+// eq. 28 from E = R_d^T R.
+template <class S>
+S psi_error_core(const Mat3T<S>& E) {
+  return S(2.0) - std::sqrt(std::max(E.trace() + S(1.0), S(0.0)));
+}
+
+// Section 3, after eq. 29, from E = R_d^T R.
+template <class S>
+Vec3T<S> attitude_error_core(const Mat3T<S>& E, S denominator_floor) {
+  const S denom = S(2.0) * std::sqrt(std::max(E.trace() + S(1.0), S(0.0)));
+  // vee(E - E^T) = 2 vee(E) with vee taking the skew part.
+  return S(2.0) * vee(E) / std::max(denom, denominator_floor);
+}
+
+template <class S>
+bool valid_floor(S denominator_floor) {
+  return std::isfinite(denominator_floor) && denominator_floor > S(0.0);
+}
+
+}  // namespace
+
 template <class S>
 bool try_psi_error(const Mat3T<S>& R, const Mat3T<S>& Rd, S& psi) {
   if (!is_rotation(R) || !is_rotation(Rd)) {
     psi = kNaN<S>;
     return false;
   }
-  // eq. 28
-  const S tr = (Rd.transpose() * R).trace();
-  psi = S(2.0) - std::sqrt(std::max(tr + S(1.0), S(0.0)));
+  psi = psi_error_core<S>(Rd.transpose() * R);
   return true;
 }
 
 template <class S>
 bool try_attitude_error(const Mat3T<S>& R, const Mat3T<S>& Rd, fwd::Nondeduced<S> denominator_floor,
                         Vec3T<S>& e_R) {
-  if (!is_rotation(R) || !is_rotation(Rd) || !std::isfinite(denominator_floor) ||
-      !(denominator_floor > S(0.0))) {
+  if (!is_rotation(R) || !is_rotation(Rd) || !valid_floor<S>(denominator_floor)) return fail(e_R);
+  e_R = attitude_error_core<S>(Rd.transpose() * R, denominator_floor);
+  return true;
+}
+
+template <class S>
+bool try_psi_and_attitude_error(const Mat3T<S>& R, const Mat3T<S>& Rd,
+                                fwd::Nondeduced<S> denominator_floor, S& psi, Vec3T<S>& e_R) {
+  if (!is_rotation(R) || !is_rotation(Rd)) {
+    psi = kNaN<S>;
     return fail(e_R);
   }
-  // Section 3, after eq. 29.
+  if (!valid_floor<S>(denominator_floor)) {
+    psi = kNaN<S>;
+    return fail(e_R);
+  }
   const Mat3T<S> E = Rd.transpose() * R;
-  const S denom = S(2.0) * std::sqrt(std::max(E.trace() + S(1.0), S(0.0)));
-  // vee(E - E^T) = 2 vee(E) with vee taking the skew part.
-  e_R = S(2.0) * vee(E) / std::max(denom, S(denominator_floor));
+  psi = psi_error_core<S>(E);
+  e_R = attitude_error_core<S>(E, denominator_floor);
   return true;
 }
 
@@ -312,6 +343,7 @@ Vec3T<S> lee_attitude_error(const Mat3T<S>& R, const Mat3T<S>& Rd) {
   template bool try_to_euler_zyx<S>(const Mat3T<S>&, Vec3T<S>&);                               \
   template bool try_psi_error<S>(const Mat3T<S>&, const Mat3T<S>&, S&);                        \
   template bool try_attitude_error<S>(const Mat3T<S>&, const Mat3T<S>&, S, Vec3T<S>&);         \
+  template bool try_psi_and_attitude_error<S>(const Mat3T<S>&, const Mat3T<S>&, S, S&, Vec3T<S>&); \
   template bool try_angular_velocity_error<S>(const Mat3T<S>&, const Mat3T<S>&, const Vec3T<S>&, \
                                               const Vec3T<S>&, Vec3T<S>&);                     \
   template bool try_lie_step<S>(const Mat3T<S>&, const Vec3T<S>&, S, Mat3T<S>&);               \

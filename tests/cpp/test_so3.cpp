@@ -193,6 +193,25 @@ TEST_P(So3AtPoint, PsiAndAttitudeErrorMatchClosedForm) {
   }
 }
 
+TEST_P(So3AtPoint, CombinedPsiAndAttitudeErrorEqualTheSeparateFunctionsExactly) {
+  const Mat3 Rd = so3::from_euler_zyx(0.4, -0.7, 2.1);
+  const Mat3 R = Rd * axis_angle(axis(), angle());
+  for (const double floor : {1e-6, 0.5}) {
+    double psi = 0.0;
+    Vec3 eR = Vec3::Zero();
+    ASSERT_TRUE(so3::try_psi_and_attitude_error(R, Rd, floor, psi, eR));
+    EXPECT_EQ(psi, so3::psi_error(R, Rd));
+    EXPECT_EQ(eR, so3::attitude_error(R, Rd, floor)) << eR.transpose();
+  }
+  // Refused where either separate function refuses: psi and e_R both NaN.
+  double psi = 0.0;
+  Vec3 eR = Vec3::Zero();
+  EXPECT_FALSE(so3::try_psi_and_attitude_error(R, Rd, 0.0, psi, eR));
+  EXPECT_TRUE(std::isnan(psi) && eR.array().isNaN().all());
+  EXPECT_FALSE(so3::try_psi_and_attitude_error(Mat3(2.0 * R), Rd, 1e-6, psi, eR));
+  EXPECT_TRUE(std::isnan(psi) && eR.array().isNaN().all());
+}
+
 // e_R is the derivative of Psi along Rdot = R hat(Omega) (eq. 29 and the identity after it):
 // d/ds Psi(R exp(s hat(Omega)), R_d) at s = 0 equals e_R . Omega. Checked by central
 // differences where Psi is smooth (Psi has a kink at a 180-degree error).

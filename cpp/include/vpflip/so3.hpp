@@ -114,6 +114,12 @@ template <class S>
 bool try_attitude_error(const Mat3T<S>& R, const Mat3T<S>& Rd, fwd::Nondeduced<S> denominator_floor,
                         Vec3T<S>& e_R);
 
+/// try_psi_error and try_attitude_error in one: R and R_d checked once, R_d^T R formed once.
+/// False (psi and e_R NaN) when either would be.
+template <class S>
+bool try_psi_and_attitude_error(const Mat3T<S>& R, const Mat3T<S>& Rd,
+                                fwd::Nondeduced<S> denominator_floor, S& psi, Vec3T<S>& e_R);
+
 /// Angular-velocity error of section 3: e_Omega = Omega - R^T R_d Omega_d [rad/s].
 /// False when R or R_d is not a rotation or a rate is not finite.
 template <class S>

@@ -18,8 +18,8 @@ template <class S>
 bool try_set_attitude_errors(const Mat3T<S>& R, const Vec3T<S>& omega, const Vec3T<S>& Omega_d,
                              S e_R_floor, ControlOutputT<S>& out) noexcept {
   if (!Omega_d.allFinite() || !omega.allFinite()) return false;
-  if (!so3::try_psi_error<S>(R, out.R_d, out.psi)) return false;                  // eq. 28
-  if (!so3::try_attitude_error<S>(R, out.R_d, e_R_floor, out.e_R)) return false;  // section 3, after eq. 29
+  // eq. 28 and section 3, after eq. 29
+  if (!so3::try_psi_and_attitude_error<S>(R, out.R_d, e_R_floor, out.psi, out.e_R)) return false;
   out.e_Omega = omega - R.transpose() * (out.R_d * Omega_d);                      // section 3
   return true;
 }
