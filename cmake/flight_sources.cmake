@@ -17,6 +17,7 @@ set(VPFLIP_FLIGHT_NOEXCEPT_SOURCES
   linalg/dense_lu.cpp
   riccati/lyapunov_kron.cpp
   riccati/care_solver.cpp
+  riccati/care_candidate.cpp
   riccati/care_newton.cpp
   riccati/care_sign.cpp
   riccati/care_doubling.cpp

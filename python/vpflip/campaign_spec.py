@@ -24,7 +24,7 @@ import numpy as np
 from vpflip._schema import SCHEMA
 from vpflip.campaign_corners import check_corners
 from vpflip.campaign_dist import DISTRIBUTIONS, CampaignError, Distribution, parse_distribution
-from vpflip.scenario import Scenario, ScenarioError, _suggest, load_scenario, read_named_toml, validate
+from vpflip.scenario import Scenario, ScenarioError, _suggest, copy_data, load_scenario, read_named_toml, validate
 
 __all__ = ["CampaignError", "CampaignSpec", "builtin_spec_names", "load_spec", "spec_from_dict",
            "rebuild", "scenario_with", "trial_seed", "trial_scenario", "sampled_values", "DISTRIBUTIONS"]
@@ -329,7 +329,7 @@ def scenario_with(spec: CampaignSpec, controller: str, values: Mapping[str, Any]
                   seeds: tuple[int, int] = (1, 1)) -> Scenario:
     """The validated scenario of `controller` with the varied values `values` (column -> value) and the
     turbulence and noise seeds `seeds`."""
-    data = copy.deepcopy(spec.base)
+    data = copy_data(spec.base)
     for path, v in spec.controllers[controller].items():
         _apply(data, path, v)
     for path, v in values.items():

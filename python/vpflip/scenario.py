@@ -127,9 +127,24 @@ def _coerce(path: str, spec: Key, v: Any) -> Any:
     return out
 
 
+def copy_data(x: Any) -> Any:
+    """A deep copy of plain data (dicts, lists and tuples of numbers, strings, booleans, None), as
+    copy.deepcopy makes it but without its memo: several times faster on a campaign's trial path,
+    which copies a whole scenario per trial. Anything else is copied by copy.deepcopy."""
+    if isinstance(x, dict):
+        return {k: copy_data(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [copy_data(v) for v in x]
+    if isinstance(x, tuple):
+        return tuple(copy_data(v) for v in x)
+    if x is None or isinstance(x, (str, int, float)):  # bool is an int
+        return x
+    return copy.deepcopy(x)
+
+
 def defaults() -> dict[str, dict[str, Any]]:
     """The full scenario with every key at its default."""
-    return {t: {k: copy.deepcopy(s.default) for k, s in keys.items()} for t, keys in SCHEMA.items()}
+    return {t: {k: copy_data(s.default) for k, s in keys.items()} for t, keys in SCHEMA.items()}
 
 
 def _renamed(table: str, key: str) -> tuple[str, str]:
@@ -182,7 +197,7 @@ class Scenario:
 
     def with_overrides(self, **dotted: Any) -> "Scenario":
         """A copy with 'table.key' values replaced (validated): s.with_overrides(**{'simulation.dt': 5e-4})."""
-        raw = copy.deepcopy(self.data)
+        raw = copy_data(self.data)
         for path, v in dotted.items():
             table, _, key = path.partition(".")
             raw.setdefault(table, {})[key] = v

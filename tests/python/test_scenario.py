@@ -107,3 +107,19 @@ def test_unknown_builtin_name_suggests_the_closest():
     with pytest.raises(ScenarioError, match=r"did you mean 'regulation-gpgv'"):
         load_scenario("regulation-gpvg")
     assert {"regulation-geometric", "regulation-gpgv"} <= set(builtin_names())
+
+
+def test_copy_data_is_a_deep_copy_equal_to_deepcopys_and_shares_nothing_mutable():
+    import copy
+
+    from vpflip.scenario import copy_data
+
+    s = load_scenario("regulation-geometric")
+    c = copy_data(s.data)
+    assert c == copy.deepcopy(s.data)
+    c["weights"]["Q_o"][0] = -1.0  # a list: the copy's own
+    c["simulation"]["dt"] = -1.0
+    assert s.data["weights"]["Q_o"][0] != -1.0 and s.data["simulation"]["dt"] != -1.0
+    odd = {"a": (1, [2.0]), "b": {1, 2}}  # a set is not plain data: deepcopy's copy
+    d = copy_data(odd)
+    assert d == odd and d["a"][1] is not odd["a"][1] and d["b"] is not odd["b"]

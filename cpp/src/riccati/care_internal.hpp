@@ -3,7 +3,8 @@
 // (riccati/care.hpp) keeps its data in a detail::CareWorkspace; the algorithms are free function
 // templates over it, each defined in the file of its concept and instantiated there for every
 // size of VPFLIP_CARE_SIZES (6x3, and the dynamic size):
-//   care_solver.cpp    validate_inputs, evaluate, the candidate checks, run_method, solve()
+//   care_solver.cpp    validate_inputs, evaluate, closed_loop, run_method, solve()
+//   care_candidate.cpp the candidate checks (stability certificate, eigenvalues, check_candidate)
 //   care_newton.cpp    run_newton (warm Newton-Kleinman and the polishing of cold results)
 //   care_sign.cpp      run_sign (matrix sign function)
 //   care_doubling.cpp  run_doubling (SDA)
@@ -152,6 +153,13 @@ void evaluate(Workspace<N, M, S>& w) noexcept;
 /// per evaluation, and only where a factorization or a certificate needs them).
 template <int N, int M, class S>
 void closed_loop(Workspace<N, M, S>& w) noexcept;
+/// One pass of a method, its Newton polishing and the candidate check; fills rep's counters.
+template <int N, int M, class S>
+CareStatus run_method(Workspace<N, M, S>& w, const CareOptions& o, CareReport& rep,
+                      CareMethod method) noexcept;
+
+// --- care_candidate.cpp ------------------------------------------------------------------
+
 /// Lyapunov certificate that w.Xc > 0 and max Re eig(w.Ac) < -margin, for the evaluated w.Xc
 /// and its closed loop (closed_loop); may use w.T1.
 template <int N, int M, class S>
@@ -163,10 +171,6 @@ bool eigenvalues_stable(Workspace<N, M, S>& w, const CareOptions& o,
 /// Accept or reject the evaluated w.Xc (PSD, stabilizing, residual).
 template <int N, int M, class S>
 CareStatus check_candidate(Workspace<N, M, S>& w, const CareOptions& o) noexcept;
-/// One pass of a method, its Newton polishing and the candidate check; fills rep's counters.
-template <int N, int M, class S>
-CareStatus run_method(Workspace<N, M, S>& w, const CareOptions& o, CareReport& rep,
-                      CareMethod method) noexcept;
 
 // --- one pass of each method; each leaves its candidate in w.Xc and returns a status ---
 
