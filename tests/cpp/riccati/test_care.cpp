@@ -223,6 +223,26 @@ TEST(Care, NonStabilizingWarmStartFallsBackToColdMethod) {
   EXPECT_LT(max_closed_loop_real_part(p2, s.K()), 0.0);
   EXPECT_LE(residual_long_double(p2, s.X()), 1e-12);
 }
+TEST(Care, WarmStartAtTheAntiStabilizingSolutionIsRefusedByTheCandidateCheckAndFallsBack) {
+  // X- = -X+(-A) solves the same CARE (substitute it), with A - G X- = -(-A - G X+(-A)) anti-stable.
+  // Seeded with it, the warm start's residual is at round-off, so it is not certified before the
+  // steps (kCertifiedStart): the candidate check must refuse it (X- <= 0 where Q >= 0: not
+  // positive semidefinite), and the cold method take over.
+  Problem p = paper_attitude_at(Vec3(0.2, 0.1, 0), Vec3(0.5, -0.3, 0.2));
+  Problem m = p;
+  m.A = -p.A;
+  CareSolver s_minus;
+  ASSERT_EQ(s_minus.solve(m.A, m.B, m.Q, m.R), CareStatus::kOk);
+  const Mat6 X_anti = -s_minus.X();
+  ASSERT_LE(residual_long_double(p, X_anti), 1e-12);
+  CareSolver s;
+  ASSERT_TRUE(s.seed(X_anti));
+  ASSERT_EQ(s.solve(p.A, p.B, p.Q, p.R), CareStatus::kOk) << s.report().message;
+  EXPECT_TRUE(s.report().fell_back);
+  EXPECT_EQ(s.report().first_failure, CareStatus::kNotPositiveSemidefinite);
+  EXPECT_LT(max_closed_loop_real_part(p, s.K()), 0.0);
+  EXPECT_LE(residual_long_double(p, s.X()), 1e-12);
+}
 TEST(Care, RankOnePsdWeightCCTransposeIsSolved) {
   // Q = c c^T (rank 1, not diagonal) embedded in a 6x6 controllable problem:
   // x1'' = 0.5 x2 + u1, x2'' = -0.25 x1 + u2 (unstable, observed through c^T x: y and y''
