@@ -44,10 +44,6 @@ bool both_positive_definite(const Mat& S1, typename Mat::Scalar shift1, const Ma
   return true;
 }
 
-}  // namespace
-
-namespace {
-
 // PSD test of a computed X (not of the weights, which linalg/definiteness.hpp checks): the
 // smallest pivot of a pivoted LDL^T factorization >= -tolerance * max |S(i,i)|.
 template <int N, int M, class S>

@@ -75,10 +75,10 @@ CareStatus run_newton(Workspace<N, M, S>& w, const CareOptions& o, CareReport& r
     // from a solution is certified before any step is taken (else the solve falls back to a
     // cold method at once). A closer one is not: what the solve accepts is certified anyway
     // (check_candidate), and a start near a solution that is not the stabilizing one is refused
-    // there (kNotPositiveSemidefinite or kNotStabilizing), with the same fallback. On the paper's 6 s geometric flip the
-    // warm start's residual has a median of 6e-12 and a 99th percentile of 5e-8 (3 of 6000
-    // starts above 1e-4), and the start's two Cholesky factorizations and closed loop were a
-    // tenth of the control step. Under sensor noise the start is ~2e-3 and is certified.
+    // there (kNotPositiveSemidefinite or kNotStabilizing), with the same fallback. On the
+    // paper's 6 s geometric flip the warm start's residual has a median of 6e-12 and a 99th
+    // percentile of 5e-8 (3 of 6000 starts above 1e-4), and the start's two Cholesky
+    // factorizations and closed loop were a tenth of the control step. Under sensor noise the start is ~2e-3 and is certified.
     closed_loop(w);
     if (!stability_certified(w, o) && !eigenvalues_stable(w, o, w.Ac)) {
       return CareStatus::kWarmStartNotStabilizing;
