@@ -78,7 +78,8 @@ CareStatus run_newton(Workspace<N, M, S>& w, const CareOptions& o, CareReport& r
     // there (kNotPositiveSemidefinite or kNotStabilizing), with the same fallback. On the
     // paper's 6 s geometric flip the warm start's residual has a median of 6e-12 and a 99th
     // percentile of 5e-8 (3 of 6000 starts above 1e-4), and the start's two Cholesky
-    // factorizations and closed loop were a tenth of the control step. Under sensor noise the start is ~2e-3 and is certified.
+    // factorizations and closed loop were a tenth of the control step. Under sensor noise the
+    // start is ~2e-3 and is certified.
     closed_loop(w);
     if (!stability_certified(w, o) && !eigenvalues_stable(w, o, w.Ac)) {
       return CareStatus::kWarmStartNotStabilizing;
